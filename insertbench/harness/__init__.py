@@ -1,0 +1,2 @@
+"""Evaluation harness: the policy protocol, the Algorithm-1 executor for relative-pose
+policies, the episode runner, the results schema and the leaderboard."""

@@ -15,6 +15,7 @@ from tqdm import tqdm
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench.rollout import POLICIES, run_episode, summarise
 from insertbench.tasks import SPLITS, registered_ids
+from policies.cli import add_parsers as add_train_parsers
 
 def resolve_tasks(spec: str) -> list[str]:
     """'all', or comma-separated ids, full ('InsertBench/MetalPart-0.01mm-v0') or short
@@ -74,6 +75,7 @@ def main(argv=None) -> int:
     ev.add_argument("--out", default=None, help="write the episodes as JSON here")
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
     ev.set_defaults(func=cmd_eval)
+    add_train_parsers(sub)  # insertbench train posedp|spot (torch only when it runs)
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -1,0 +1,1 @@
+"""Baseline policies re-implemented for comparison with the reference ones."""

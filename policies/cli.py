@@ -1,0 +1,82 @@
+"""``insertbench train posedp|spot``: the subcommand, registered by insertbench/cli.py.
+
+Torch is imported only when the command runs, so ``insertbench`` works without the
+``policy`` extra.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+# The policy name on the command line -> the pose encoder it trains.
+TRAINABLE = {"posedp": "disentangled", "spot": "mlp"}
+
+
+def add_parsers(subparsers) -> None:
+    p = subparsers.add_parser("train", help="train PoseDP or the SPOT-style baseline on a demo dataset",
+                              description="Train a pose diffusion policy; writes FILE.safetensors and FILE.json.",
+                              formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    p.add_argument("policy", choices=sorted(TRAINABLE), help="posedp (disentangled encoder) or spot (MLP encoder)")
+    p.add_argument("--dataset", required=True, help="demo dataset id (insertbench demos; e.g. from dataset_id())")
+    p.add_argument("--steps", type=int, default=3000, help="optimiser steps")
+    p.add_argument("--epochs", type=float, default=None,
+                   help="train this many epochs instead of --steps (the paper: 2000, about 10 h on a CPU)")
+    p.add_argument("--size", choices=("cpu", "paper"), default="cpu", help="U-Net size (docs/policies.md)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--batch-size", type=int, default=80)
+    p.add_argument("--lr", type=float, default=3e-4)
+    p.add_argument("--n-action-steps", type=int, default=8, help="steps of each chunk executed (receding horizon)")
+    p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
+    p.add_argument("--out", default=None, help="checkpoint path (.safetensors); default checkpoints/NAME.safetensors")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_train)
+
+
+def default_checkpoint_path(policy: str, dataset: str, size: str, seed: int) -> Path:
+    slug = re.sub(r"[^A-Za-z0-9.]+", "_", dataset).strip("_")
+    return Path("checkpoints") / f"{policy}_{slug}_{size}_s{seed}.safetensors"
+
+
+def load_dataset_demos(dataset: str) -> list:
+    try:
+        from insertbench.demos import load_demos
+    except ImportError as e:
+        raise SystemExit(f"cannot load demos ({e}): this install has no insertbench.demos") from e
+    demos = load_demos(dataset)
+    if not demos:
+        raise SystemExit(f"dataset {dataset!r} holds no demonstrations")
+    return demos
+
+
+def cmd_train(args) -> int:
+    try:
+        import torch
+
+        from policies.posedp.checkpoint import save_checkpoint
+        from policies.posedp.config import PoseDPConfig, TrainConfig
+        from policies.posedp.data import training_pairs
+        from policies.posedp.train import steps_for_epochs, train
+    except ImportError as e:
+        raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    demos = load_dataset_demos(args.dataset)
+    config = PoseDPConfig.for_size(args.size, encoder=TRAINABLE[args.policy], n_action_steps=args.n_action_steps)
+    steps = args.steps
+    if args.epochs is not None:
+        n_samples = training_pairs(demos, config.horizon)[0].shape[0]
+        steps = steps_for_epochs(args.epochs, n_samples, args.batch_size)
+    tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
+    result = train(demos, config, tc, progress=not args.quiet, desc=f"train {args.policy} ({args.size})")
+    out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
+    training = {**tc.to_dict(), "policy": args.policy, "size": args.size, "dataset": args.dataset,
+                "n_demos": len(demos), "n_samples": result.n_samples, "epochs": steps * tc.batch_size / result.n_samples,
+                "seconds": round(result.seconds, 1), "torch_threads": torch.get_num_threads(),
+                "final_loss": float(result.losses[-min(100, steps):].mean())}
+    save_checkpoint(out, result.model, result.normalizer, training)
+    print(f"{args.policy} ({args.size}): {steps} steps ({training['epochs']:.0f} epochs) in {result.seconds:.0f} s, "
+          f"final loss {training['final_loss']:.5f} -> {out}", file=sys.stderr)
+    return 0

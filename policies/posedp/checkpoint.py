@@ -1,0 +1,62 @@
+"""Checkpoints: the (EMA) weights as safetensors, and a JSON document with the model
+config, the normaliser's statistics and how the model was trained.
+
+The JSON is stored twice: inside the safetensors header (metadata key ``insertbench``), so
+the one file is the whole checkpoint and its hash covers everything, and beside it as
+``<name>.json`` for people to read. Loading reads the embedded copy.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from safetensors import safe_open
+from safetensors.torch import save_file
+
+from policies.posedp.config import PoseDPConfig
+from policies.posedp.model import PoseDiffusionModel
+from policies.posedp.normalizer import PoseNormalizer
+
+FORMAT = "insertbench.pose_diffusion/1"
+
+
+def save_checkpoint(path: str | Path, model: PoseDiffusionModel, normalizer: PoseNormalizer,
+                    training: dict | None = None) -> Path:
+    """Write ``path`` (.safetensors) and its ``.json`` twin; returns ``path``."""
+    path = Path(path)
+    if path.suffix != ".safetensors":
+        raise ValueError(f"checkpoint path must end in .safetensors, got {path}")
+    doc = {"format": FORMAT, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
+           "training": training or {}}
+    text = json.dumps(doc, indent=1, sort_keys=True)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tensors = {k: v.detach().contiguous() for k, v in model.state_dict().items()}
+    save_file(tensors, str(path), metadata={"insertbench": text})
+    path.with_suffix(".json").write_text(text + "\n")
+    return path
+
+
+def read_document(path: str | Path) -> dict:
+    """The JSON document of a checkpoint (config, normaliser, training)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no checkpoint at {path}")
+    with safe_open(str(path), framework="pt") as f:
+        meta = f.metadata() or {}
+    if "insertbench" not in meta:
+        raise ValueError(f"{path} is a safetensors file without an insertbench config: not a PoseDP checkpoint")
+    doc = json.loads(meta["insertbench"])
+    if doc.get("format") != FORMAT:
+        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {FORMAT!r}")
+    return doc
+
+
+def load_checkpoint(path: str | Path) -> tuple[PoseDiffusionModel, PoseNormalizer, dict]:
+    """-> (model in eval mode, normaliser, the JSON document)."""
+    doc = read_document(path)
+    model = PoseDiffusionModel(PoseDPConfig.from_dict(doc["config"]))
+    with safe_open(str(path), framework="pt") as f:
+        state = {k: f.get_tensor(k) for k in f.keys()}
+    model.load_state_dict(state, strict=True)
+    return model.eval(), PoseNormalizer.from_dict(doc["normalizer"]), doc

@@ -1,0 +1,60 @@
+"""The pose diffusion model: pose encoder + conditional U-Net + DDIM, in normalised units.
+
+Training: noise a demonstrated chunk A^0 to a random step k, predict A^0 back from
+(O_t, A^k, k) ("sample" prediction), MSE. Sampling: start from Gaussian noise and take
+``num_inference_steps`` DDIM steps (eta = 0, so the only randomness is the start noise).
+"""
+
+from __future__ import annotations
+
+import torch
+from diffusers import DDIMScheduler
+from torch import nn
+
+from policies.posedp.config import PoseDPConfig
+from policies.posedp.encoders import DisentangledPoseEncoder, MLPPoseEncoder
+from policies.posedp.unet1d import ConditionalUnet1D
+
+
+def make_scheduler(config: PoseDPConfig) -> DDIMScheduler:
+    return DDIMScheduler(num_train_timesteps=config.num_train_timesteps, beta_schedule=config.beta_schedule,
+                         prediction_type="sample", clip_sample=True)
+
+
+def make_encoder(config: PoseDPConfig) -> nn.Module:
+    if config.encoder == "disentangled":
+        return DisentangledPoseEncoder(config.feature_dim, config.branch_dim, config.encoder_hidden_dim,
+                                       config.n_heads, config.encoder_dropout)
+    return MLPPoseEncoder(config.feature_dim, config.encoder_hidden_dim)
+
+
+class PoseDiffusionModel(nn.Module):
+    def __init__(self, config: PoseDPConfig):
+        super().__init__()
+        self.config = config
+        self.encoder = make_encoder(config)
+        self.unet = ConditionalUnet1D(config.pose_dim, config.feature_dim, config.diffusion_step_embed_dim,
+                                      config.down_dims, config.kernel_size, config.n_groups)
+        self.scheduler = make_scheduler(config)
+
+    def loss(self, obs: torch.Tensor, chunk: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+        """MSE of the denoised chunk. obs (B, 9), chunk (B, h, 9), both normalised."""
+        B = chunk.shape[0]
+        noise = torch.randn(chunk.shape, generator=generator, dtype=chunk.dtype)
+        k = torch.randint(0, self.config.num_train_timesteps, (B,), generator=generator)
+        noisy = self.scheduler.add_noise(chunk, noise, k)
+        pred = self.unet(noisy, k, self.encoder(obs))
+        return nn.functional.mse_loss(pred, chunk)
+
+    @torch.no_grad()
+    def sample(self, obs: torch.Tensor, generator: torch.Generator | None = None,
+               num_inference_steps: int | None = None) -> torch.Tensor:
+        """(B, 9) normalised observation -> (B, h, 9) normalised chunk."""
+        n = num_inference_steps or self.config.num_inference_steps
+        self.scheduler.set_timesteps(n)
+        cond = self.encoder(obs)
+        x = torch.randn((obs.shape[0], self.config.horizon, self.config.pose_dim), generator=generator,
+                        dtype=obs.dtype)
+        for k in self.scheduler.timesteps:
+            x = self.scheduler.step(self.unet(x, k, cond), k, x, generator=generator).prev_sample
+        return x

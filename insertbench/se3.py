@@ -33,10 +33,11 @@ def make_pose(rotation: np.ndarray | None = None, translation=None) -> np.ndarra
 
 def inverse(T: np.ndarray) -> np.ndarray:
     """Inverse of a rigid transform, using R^T instead of a general matrix inverse."""
-    R, p = T[:3, :3], T[:3, 3]
-    out = np.eye(4)
-    out[:3, :3] = R.T
-    out[:3, 3] = -R.T @ p
+    out = np.zeros((4, 4))
+    Rt = out[:3, :3]
+    Rt[...] = T[:3, :3].T
+    out[:3, 3] = -(Rt @ T[:3, 3])
+    out[3, 3] = 1.0
     return out
 
 
@@ -86,7 +87,7 @@ def exp_se3(xi: np.ndarray) -> np.ndarray:
 
     Written on Python floats: the perception layer calls it several times per control step
     and numpy's per-call overhead made the matrix version cost ~0.1 ms."""
-    vx, vy, vz, wx, wy, wz = (float(x) for x in np.asarray(xi, dtype=float).reshape(6))
+    vx, vy, vz, wx, wy, wz = np.asarray(xi, dtype=float).reshape(6).tolist()
     t2 = wx * wx + wy * wy + wz * wz
     if t2 < 1e-16:
         a, b, c = 1.0, 0.5, 1.0 / 6.0  # sin(t)/t, (1-cos t)/t^2, (t - sin t)/t^3 as t -> 0
@@ -101,8 +102,9 @@ def exp_se3(xi: np.ndarray) -> np.ndarray:
     V = ((1.0 + c * (xx - t2), -b * wz + c * xy, b * wy + c * xz),
          (b * wz + c * xy, 1.0 + c * (yy - t2), -b * wx + c * yz),
          (-b * wy + c * xz, b * wx + c * yz, 1.0 + c * (zz - t2)))
-    p = [V[i][0] * vx + V[i][1] * vy + V[i][2] * vz for i in range(3)]
-    return np.array([[*R[0], p[0]], [*R[1], p[1]], [*R[2], p[2]], [0.0, 0.0, 0.0, 1.0]])
+    (v00, v01, v02), (v10, v11, v12), (v20, v21, v22) = V
+    return np.array([[*R[0], v00 * vx + v01 * vy + v02 * vz], [*R[1], v10 * vx + v11 * vy + v12 * vz],
+                     [*R[2], v20 * vx + v21 * vy + v22 * vz], [0.0, 0.0, 0.0, 1.0]])
 
 
 def rotation_angle(R: np.ndarray) -> float:

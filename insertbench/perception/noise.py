@@ -94,6 +94,7 @@ class PoseNoise:
         self._bias_sigma = _sigmas(*profile.bias)
         self._drift_sigma = _sigmas(*profile.drift)
         self._jitter_sigma = _sigmas(*profile.jitter)
+        self._drift_innovation = np.sqrt(1.0 - profile.drift_rho ** 2) * self._drift_sigma
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -106,13 +107,11 @@ class PoseNoise:
     def estimate(self, T_true: np.ndarray, visible: float, size_px: float) -> np.ndarray:
         """The estimated pose this frame (advances the drift and jitter by one step)."""
         p = self.profile
-        rho = p.drift_rho
         z = self.rng.normal(0.0, 1.0, 12)  # drift innovation, then jitter
-        self.drift = rho * self.drift + np.sqrt(1.0 - rho * rho) * z[:6] * self._drift_sigma
-        jitter = z[6:] * self._jitter_sigma
+        self.drift = p.drift_rho * self.drift + z[:6] * self._drift_innovation
         lose = visible < p.lost_below_visible or (p.loss_probability > 0 and self.rng.random() < p.loss_probability)
         scale = (p.size_ref_px / max(size_px, 1e-6)) ** p.size_exponent * (1.0 + p.occlusion_gain * (1.0 - visible))
-        T_obs = T_true @ se3.exp_se3(scale * (self.bias + self.drift + jitter))
+        T_obs = T_true @ se3.exp_se3(scale * (self.bias + self.drift + z[6:] * self._jitter_sigma))
         if lose and self.held is not None:
             self.lost = True
             return self.held.copy()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -40,15 +42,15 @@ class VisibilityProbe:
     def visible_fraction(self, d: mujoco.MjData) -> float:
         cam = d.cam_xpos[self.camera_id]
         g = self._point_geoms
-        targets = d.geom_xpos[g] + np.einsum("nij,nj->ni", d.geom_xmat[g].reshape(-1, 3, 3), self._point_local)
-        rays = targets - cam
+        rotated = (d.geom_xmat[g].reshape(-1, 3, 3) @ self._point_local[:, :, None])[:, :, 0]
+        rays = d.geom_xpos[g] + rotated - cam
         lengths = np.sqrt((rays * rays).sum(axis=1))
-        self._vec[:] = (rays / lengths[:, None]).ravel()
+        np.divide(rays, lengths[:, None], out=self._vec.reshape(-1, 3))
         mujoco.mj_multiRay(self.m, d, cam, self._vec, None, 1, -1, self._geomid, self._dist, None,
                            len(g), float(lengths.max() + 0.1))
         return float(self._is_object[self._geomid].mean())
 
     def size_px(self, d: mujoco.MjData, centre_world: np.ndarray, focal_px: float) -> float:
         """Apparent diameter of the object's bounding sphere (pixels)."""
-        depth = np.linalg.norm(centre_world - d.cam_xpos[self.camera_id])
+        depth = math.dist(centre_world, d.cam_xpos[self.camera_id])
         return float(2.0 * self.rbound * focal_px / max(depth, 1e-6))

@@ -39,8 +39,8 @@ def estimated_grasp(obs: dict) -> np.ndarray:
 def chunk_to_actions(rel_pose_chunk: np.ndarray, obs: dict) -> np.ndarray:
     """(h, 9) predicted rel poses (translation m + R6D) -> (h, 9) env actions."""
     chunk = np.asarray(rel_pose_chunk, dtype=float)
-    if chunk.ndim != 2 or chunk.shape[1] != 9 or not np.all(np.isfinite(chunk)):
-        raise ValueError(f"expected a finite (h, 9) chunk of rel poses, got shape {chunk.shape}")
+    if chunk.ndim != 2 or chunk.shape[0] < 1 or chunk.shape[1] != 9 or not np.all(np.isfinite(chunk)):
+        raise ValueError(f"expected a finite (h, 9) chunk of rel poses with h >= 1, got shape {chunk.shape}")
     T_b_e = ee_targets_from_rel_poses(se3.pose9_to_pose(chunk), se3.pose9_to_pose(obs["target_pose"]),
                                       np.asarray(obs["T_base_camera"], dtype=float).reshape(4, 4),
                                       estimated_grasp(obs))
@@ -51,7 +51,10 @@ class RelPoseExecutor:
     """Receding-horizon execution of a relative-pose predictor.
 
     ``predict(obs) -> (h, 9)`` is called when the queue of actions is empty; the first
-    ``n_action_steps`` targets of its chunk are queued (Algorithm 1, lines 8-9).
+    ``n_action_steps`` targets of its chunk are queued (Algorithm 1, lines 8-9). The targets
+    are computed once per chunk, with the estimates (T_c^t, T_b^c, T_s^e) of the step that
+    predicted it, as Algorithm 1 does. A policy built on it calls ``reset`` from its own
+    ``reset(task_info)``.
     """
 
     observations = ("rel_pose", "source_pose", "target_pose", "ee_pose", "T_base_camera")
@@ -63,7 +66,7 @@ class RelPoseExecutor:
         self.n_action_steps = n_action_steps
         self._queue: list[np.ndarray] = []
 
-    def reset(self) -> None:
+    def reset(self, task_info=None) -> None:
         self._queue = []
 
     def act(self, obs: dict) -> np.ndarray:

@@ -2,19 +2,25 @@
 
 A policy is any object with
 
-- ``observations``: the observation keys it reads (a subset of the env's ``obs_mode``
-  keys, docs/env.md); the harness picks the smallest ``obs_mode`` that provides them;
-- ``reset(task_info)``: called before every episode with a ``TaskInfo``;
+- ``observations``: the observation keys it reads (docs/env.md); the harness picks the
+  smallest ``obs_mode`` that provides them (``obs_mode_for``) and passes only these keys;
+- ``privileged`` (optional, default False): True for a policy that acts on the simulator's
+  ground truth; the harness then adds the env's ``info`` dict to every observation under
+  ``PRIVILEGED_INFO_KEY`` ("info"), and results and the leaderboard mark it privileged;
+- ``reset(task_info)``: called before every episode with a ``TaskInfo``; it must reset all
+  episode state, and any randomness must come from ``task_info.seed`` (an episode then
+  gives the same result whichever worker runs it, and a resumed run equals an
+  uninterrupted one);
 - ``act(obs) -> action``: the env action, a (9,) target pose T_b^e of the tool-centre
   point (position m + R6D).
 
-The simulation waits while ``act`` computes: an episode is a sequence of
+The simulation waits while ``reset`` and ``act`` compute: an episode is a sequence of
 ``act``/``env.step`` calls, so a slow policy costs wall-clock time, not task time (the
-harness bounds it with a per-step timeout instead).
+harness bounds each call with a per-step timeout instead).
 
 Policies are built by a factory ``factory(checkpoint: str | None = None, **kwargs)``,
 found by import path (``package.module:factory``) or by the name of an entry point in the
-group ``insertbench.policies``.
+group ``insertbench.policies`` (insertbench.harness.loading).
 """
 
 from __future__ import annotations
@@ -23,6 +29,14 @@ from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+
+PRIVILEGED_INFO_KEY = "info"
+
+# The observation keys each obs_mode adds (insertbench.env.OBS_MODES; checked by the tests).
+POSE_KEYS = ("rel_pose", "source_pose", "target_pose", "ee_pose", "joint_pos", "T_base_camera", "wrist_ft")
+RGBD_KEYS = ("rgb", "depth", "crop_box", "goal_rgb", "goal_depth")
+POINTCLOUD_KEYS = ("pointcloud",)
+GOAL_KEYS = ("goal_rgb", "goal_depth")
 
 
 @dataclass(frozen=True)
@@ -34,7 +48,7 @@ class TaskInfo:
     control_hz: float
     obs_mode: str
     action_space: Any  # gymnasium.spaces.Box(9,)
-    seed: int  # for the policy's own random number generator
+    seed: int  # for the policy's own random number generator (never the env's seed)
     goal: dict[str, np.ndarray] = field(default_factory=dict)  # goal_rgb / goal_depth when observed
 
 
@@ -45,3 +59,37 @@ class Policy(Protocol):
     def reset(self, task_info: TaskInfo) -> None: ...
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray: ...
+
+
+def obs_mode_for(observations) -> str:
+    """The smallest env ``obs_mode`` that provides every key in ``observations``."""
+    keys = set(observations)
+    unknown = keys - set(POSE_KEYS + RGBD_KEYS + POINTCLOUD_KEYS)
+    if unknown:
+        raise ValueError(f"unknown observation keys {sorted(unknown)}; known: "
+                         f"{', '.join(POSE_KEYS + RGBD_KEYS + POINTCLOUD_KEYS)}")
+    rgbd, cloud = bool(keys & set(RGBD_KEYS)), bool(keys & set(POINTCLOUD_KEYS))
+    if rgbd and cloud:
+        return "all"
+    return "pose+rgbd" if rgbd else "pose+pointcloud" if cloud else "pose"
+
+
+def is_privileged(policy) -> bool:
+    return bool(getattr(policy, "privileged", False))
+
+
+def check_policy(policy) -> tuple[str, ...]:
+    """The policy's declared observations, after checking it follows the protocol
+    (TypeError / ValueError with what is missing)."""
+    missing = [name for name in ("reset", "act") if not callable(getattr(policy, name, None))]
+    if missing:
+        raise TypeError(f"{type(policy).__name__} is not a policy: it lacks {', '.join(missing)}()")
+    obs = getattr(policy, "observations", None)
+    if obs is None or isinstance(obs, str) or not all(isinstance(k, str) for k in obs):
+        raise TypeError(f"{type(policy).__name__}.observations must be a tuple of observation keys, got {obs!r}")
+    privileged = getattr(policy, "privileged", False)
+    if not isinstance(privileged, bool):
+        raise TypeError(f"{type(policy).__name__}.privileged must be True or False, got {privileged!r}")
+    obs = tuple(obs)
+    obs_mode_for(obs)  # known keys
+    return obs

@@ -72,7 +72,7 @@ def test_receding_horizon_asks_again_after_n_steps():
     assert len(calls) == 4
 
 
-@pytest.mark.parametrize("bad", [np.zeros((4, 8)), np.full((2, 9), np.nan)])
+@pytest.mark.parametrize("bad", [np.zeros((4, 8)), np.full((2, 9), np.nan), np.zeros((0, 9))])
 def test_bad_chunks_are_refused(bad):
     with pytest.raises(ValueError):
         chunk_to_actions(bad, _obs())

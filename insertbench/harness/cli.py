@@ -1,0 +1,102 @@
+"""The harness's subcommands of ``insertbench``: ``eval`` and ``leaderboard``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from insertbench.harness.runner import DEFAULT_STEP_TIMEOUT_S, EvalConfig, default_workers
+from insertbench.harness.seeds import SALT_ENV, SEED_MODES
+
+
+def add_parsers(sub) -> None:
+    ev = sub.add_parser("eval", help="evaluate a policy: success rates with 95 %% intervals, a results file",
+                        description="Run a policy on tasks x splits x episodes in worker processes and print "
+                                    "a success table (docs/harness.md).")
+    ev.add_argument("--policy", default="scripted",
+                    help="entry-point name (group insertbench.policies: scripted, blind-push, random, ...) "
+                         "or import path package.module:factory (default: scripted, the privileged expert)")
+    ev.add_argument("--checkpoint", default=None, help="file or directory passed to the policy factory (hashed)")
+    ev.add_argument("--policy-kwargs", default="{}", type=json.loads, metavar="JSON",
+                    help="keyword arguments for the policy factory, as a JSON object")
+    ev.add_argument("--tasks", default="all", help="'all' or comma-separated ids (short ids work)")
+    ev.add_argument("--splits", default="id,ood", help="comma-separated subset of train,id,ood (default id,ood)")
+    ev.add_argument("--episodes", type=int, default=100, help="episodes per task and split (default 100)")
+    ev.add_argument("--workers", type=int, default=default_workers(),
+                    help="worker processes (default: one per available core, %(default)s here)")
+    ev.add_argument("--out", default=None, help="results file (JSON); without it nothing is written")
+    ev.add_argument("--resume", action="store_true", help="continue the killed or finished run of --out")
+    ev.add_argument("--step-timeout", type=float, default=DEFAULT_STEP_TIMEOUT_S, metavar="S",
+                    help="seconds one reset()/act() may take before the episode fails (default %(default)g)")
+    ev.add_argument("--seeds", choices=SEED_MODES, default="public",
+                    help=f"public seed lists, or salted ones (salt from ${SALT_ENV}) for verification")
+    ev.add_argument("--max-steps", type=int, default=None,
+                    help="stop every episode after this many steps (smoke tests; the leaderboard rejects it)")
+    ev.add_argument("--quiet", action="store_true", help="no progress bar")
+    ev.set_defaults(func=cmd_eval)
+
+    lb = sub.add_parser("leaderboard", help="check leaderboard/results/*.json and render the leaderboard",
+                        description="Validate every results file and write README.md and success_vs_clearance.png.")
+    lb.add_argument("--results", default="leaderboard/results", help="folder of results files")
+    lb.add_argument("--out-dir", default="leaderboard", help="where README.md and the PNG go")
+    lb.add_argument("--episodes", type=int, default=None,
+                    help="episodes required per task and split (default: the protocol's 100)")
+    lb.set_defaults(func=cmd_leaderboard)
+
+
+def cmd_eval(args) -> int:
+    from insertbench.cli import resolve_tasks
+    from insertbench.harness.loading import PolicyNotFound
+    from insertbench.harness.pool import HarnessError
+    from insertbench.harness.runner import evaluate
+
+    if not isinstance(args.policy_kwargs, dict):
+        raise SystemExit("--policy-kwargs must be a JSON object")
+    try:
+        config = EvalConfig(policy=args.policy, checkpoint=args.checkpoint, policy_kwargs=args.policy_kwargs,
+                            tasks=tuple(resolve_tasks(args.tasks)), splits=tuple(args.splits.split(",")),
+                            episodes=args.episodes, workers=args.workers, step_timeout_s=args.step_timeout,
+                            seeds=args.seeds, max_steps=args.max_steps, out=args.out, resume=args.resume,
+                            progress=not args.quiet)
+        config.validate()
+        doc = evaluate(config)
+    except (ValueError, PolicyNotFound, FileNotFoundError, HarnessError) as exc:
+        raise SystemExit(f"insertbench eval: {exc}") from None
+    print(format_table(doc))
+    if args.out:
+        print(f"results: {args.out}")
+    return 0
+
+
+def format_table(doc: dict) -> str:
+    """The summary of a results document as a fixed-width table."""
+    policy = doc["policy"]
+    tags = ["privileged" if policy["privileged"] else "observations only", f"{doc['seeds']['mode']} seeds"]
+    if doc["settings"]["max_steps"] is not None:
+        tags.append(f"max {doc['settings']['max_steps']} steps")
+    lines = [f"policy {policy['id']} ({', '.join(tags)})",
+             f"{'task':34s} {'split':5s} {'success':>9s} {'rate':>5s} {'95% CI':>11s} {'t succ':>7s}  failures"]
+    for row in doc["summary"]:
+        lo, hi = row["ci95"]
+        t = row["mean_success_time_s"]
+        fails = ", ".join(f"{c} x{n}" for c, n in row["failures"].items()) or "-"
+        lines.append(f"{row['env_id']:34s} {row['split']:5s} {row['successes']:>4d}/{row['episodes']:<4d} "
+                     f"{100 * row['success_rate']:4.0f}% [{100 * lo:3.0f}, {100 * hi:3.0f}] "
+                     f"{'-' if t is None else f'{t:.1f} s':>7s}  {fails}")
+    return "\n".join(lines)
+
+
+def cmd_leaderboard(args) -> int:
+    from insertbench.harness import leaderboard
+
+    try:
+        report = leaderboard.build(args.results, args.out_dir, required_episodes=args.episodes)
+    except (ImportError, FileNotFoundError) as exc:
+        raise SystemExit(f"insertbench leaderboard: {exc}") from None
+    for v in report.verdicts:
+        print(f"{v.status:9s} {v.path.name}: {'; '.join(v.reasons) or 'ok'}")
+    print(f"wrote {report.readme} and {report.plot}")
+    return 1 if any(v.status == "rejected" for v in report.verdicts) else 0
+
+

@@ -1,0 +1,173 @@
+"""One evaluation episode of a policy in an env, as a record (the results file's episode).
+
+The policy's mistakes end the episode, never the run: an exception in ``reset`` or
+``act``, or an action that is not a finite (9,) pose with a valid R6D, is recorded as
+failure class ``policy_error`` with its message. (A per-step timeout is the worker's job:
+a hung ``act`` cannot be interrupted from inside, insertbench.harness.worker.)
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass
+
+import numpy as np
+
+from insertbench import se3
+from insertbench.env import FAILURE_CLASSES as ENV_FAILURE_CLASSES
+from insertbench.harness.protocol import GOAL_KEYS, PRIVILEGED_INFO_KEY, TaskInfo
+
+FAILURE_CLASSES = ENV_FAILURE_CLASSES + ("policy_error",)
+TIMING_FIELDS = ("wall_s", "policy_s")  # wall-clock measurements: differ between identical runs
+
+
+@dataclass(frozen=True)
+class EpisodeJob:
+    """Which episode to run: task, split, index in the split's seed list, and its seeds."""
+
+    env_id: str
+    split: str
+    index: int
+    seed: int  # env.reset(seed=)
+    policy_seed: int  # TaskInfo.seed
+
+    @property
+    def key(self) -> tuple[str, str, int]:
+        return (self.env_id, self.split, self.index)
+
+
+@dataclass
+class Progress:
+    """The episode so far, as the last ``info`` says (enough to record a killed episode)."""
+
+    steps: int = 0
+    sim_time_s: float = 0.0
+    final_depth_mm: float = float("nan")
+    lateral_error_mm: float = float("nan")
+    max_penetration_um: float = 0.0
+    physics_valid: bool = True
+    n_projected: int = 0
+
+    def update(self, steps: int, info: dict) -> None:
+        self.steps, self.sim_time_s = steps, float(info["sim_time_s"])
+        self.final_depth_mm = float(info["insertion_depth_mm"])
+        self.lateral_error_mm = float(info["lateral_error_mm"])
+        self.max_penetration_um = float(info["max_penetration_um"])
+        self.physics_valid = bool(info["physics_valid"])
+        self.n_projected = int(info["n_projected"])
+
+
+class Watch:
+    """Hooks around every policy call and step; the worker's version enforces the timeout."""
+
+    def begin(self, phase: str, step: int) -> None:  # phase: "reset" or "act"
+        pass
+
+    def end(self) -> None:
+        pass
+
+    def progress(self, progress: Progress) -> None:
+        pass
+
+
+class PolicyError(Exception):
+    pass
+
+
+def record(job: EpisodeJob, progress: Progress, *, success: bool, failure_class: str | None,
+           failure_message: str | None, success_time_s: float | None, wall_s: float, policy_s: float) -> dict:
+    """The results file's episode record."""
+    if failure_class is not None and failure_class not in FAILURE_CLASSES:
+        raise ValueError(f"unknown failure class {failure_class!r}")
+    return {"env_id": job.env_id, "split": job.split, "index": job.index, "seed": job.seed,
+            "policy_seed": job.policy_seed, "success": bool(success), "failure_class": failure_class,
+            "failure_message": failure_message, "steps": progress.steps, "sim_time_s": progress.sim_time_s,
+            "success_time_s": success_time_s, "final_depth_mm": _finite_or_none(progress.final_depth_mm),
+            "lateral_error_mm": _finite_or_none(progress.lateral_error_mm),
+            "max_penetration_um": progress.max_penetration_um, "physics_valid": progress.physics_valid,
+            "n_projected": progress.n_projected, "wall_s": wall_s, "policy_s": policy_s}
+
+
+def check_action(action, shape: tuple[int, ...]) -> np.ndarray:
+    """The action as a float64 array, or PolicyError saying what is wrong with it."""
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise PolicyError(f"action is not numeric ({type(action).__name__}): {exc}") from None
+    if a.shape != shape:
+        raise PolicyError(f"action has shape {a.shape}, expected {shape}")
+    if not np.all(np.isfinite(a)):
+        raise PolicyError(f"action contains NaN or inf: {np.array2string(a, precision=4)}")
+    try:
+        se3.pose9_to_pose(a)
+    except ValueError as exc:
+        raise PolicyError(f"action is not a pose: {exc}") from None
+    return a
+
+
+def run_episode(env, policy, job: EpisodeJob, observations: tuple[str, ...], privileged: bool,
+                max_steps: int | None = None, watch: Watch | None = None) -> dict:
+    """Run ``policy`` for one episode of ``env`` (a gymnasium.make'd InsertBench env whose
+    obs_mode provides ``observations``) and return its record."""
+    watch = watch or Watch()
+    t0 = time.perf_counter()
+    policy_s = 0.0
+    base = env.unwrapped
+    obs, info = env.reset(seed=job.seed, options={"split": job.split})
+    progress = Progress()
+    progress.update(0, info)
+    watch.progress(progress)
+    shape = env.action_space.shape
+
+    def view(obs, info):
+        out = {k: obs[k] for k in observations}
+        if privileged:
+            out[PRIVILEGED_INFO_KEY] = info
+        return out
+
+    def call(phase, fn, *args):
+        nonlocal policy_s
+        watch.begin(phase, progress.steps)
+        t = time.perf_counter()
+        try:
+            return fn(*args)
+        except Exception as exc:  # the policy's failure, not the run's
+            raise PolicyError(f"{phase}() raised {_describe(exc)}") from exc
+        finally:
+            policy_s += time.perf_counter() - t
+            watch.end()
+
+    def done(**kwargs):
+        return record(job, progress, wall_s=time.perf_counter() - t0, policy_s=policy_s, **kwargs)
+
+    task_info = TaskInfo(env_id=job.env_id, split=job.split, control_hz=base.control_hz, obs_mode=base.obs_mode,
+                         action_space=env.action_space, seed=job.policy_seed,
+                         goal={k: obs[k] for k in GOAL_KEYS if k in observations})
+    try:
+        call("reset", policy.reset, task_info)
+        while True:
+            action = check_action(call("act", policy.act, view(obs, info)), shape)
+            obs, _, terminated, truncated, info = env.step(action)
+            progress.update(progress.steps + 1, info)
+            watch.progress(progress)
+            if terminated or truncated:
+                return done(success=bool(info["is_success"]), failure_class=info["failure_class"],
+                            failure_message=None, success_time_s=info["success_time_s"])
+            if max_steps is not None and progress.steps >= max_steps:
+                return done(success=False, failure_class="timeout", success_time_s=None,
+                            failure_message=f"stopped by the harness at max_steps={max_steps}")
+    except PolicyError as exc:
+        return done(success=False, failure_class="policy_error", failure_message=str(exc)[:2000],
+                    success_time_s=None)
+
+
+def _describe(exc: BaseException) -> str:
+    """``Type: message (at file:line in function)`` of the innermost frame."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    where = f" (at {frames[-1].filename}:{frames[-1].lineno} in {frames[-1].name})" if frames else ""
+    return f"{type(exc).__name__}: {exc}{where}"
+
+
+def _finite_or_none(x: float) -> float | None:
+    return x if np.isfinite(x) else None

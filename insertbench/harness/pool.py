@@ -1,0 +1,158 @@
+"""Run episodes on worker processes and survive the policy.
+
+One job (episode) at a time per worker, sent over its own pipe, so the pool always knows
+which episode a worker is on. The pool watches each worker's shared deadline
+(insertbench.harness.worker): past it, the worker is killed, the episode is recorded as
+``policy_error`` ("exceeded the step timeout"), and a fresh worker takes its place. A
+worker that dies mid-episode (a crash in the policy's native code, say) costs that episode
+the same way. What stops the run instead: the policy failing to load (every episode would
+fail the same way), and the environment raising (a benchmark bug, not the policy's).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import os
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+from multiprocessing.connection import wait
+
+from insertbench.harness.episode import EpisodeJob, record
+from insertbench.harness.worker import (DEADLINE, N_SHARED, SINGLE_THREAD_ENV, WorkerConfig, phase_of,
+                                        progress_of, worker_main)
+
+POLL_S = 0.1  # how often deadlines are checked while no worker reports
+START_METHOD = "spawn"  # never fork: a parent holding a GL context hangs fork-started workers
+
+
+class HarnessError(RuntimeError):
+    pass
+
+
+@dataclass
+class _Worker:
+    proc: mp.Process
+    conn: object
+    shared: object
+    job: EpisodeJob | None = None
+    job_started: float = 0.0
+    ready: bool = False
+
+
+@contextlib.contextmanager
+def _single_thread_env():
+    """Spawned workers inherit the environment: one BLAS/OpenMP thread each, unless the
+    user chose otherwise."""
+    added = {k: v for k, v in SINGLE_THREAD_ENV.items() if k not in os.environ}
+    os.environ.update(added)
+    try:
+        yield
+    finally:
+        for k in added:
+            os.environ.pop(k, None)
+
+
+class WorkerPool:
+    def __init__(self, config: WorkerConfig, n_workers: int):
+        if n_workers < 1:
+            raise ValueError(f"need at least one worker, got {n_workers}")
+        self.config, self.n_workers = config, n_workers
+        self._ctx = mp.get_context(START_METHOD)
+
+    def _start(self) -> _Worker:
+        parent_conn, child_conn = self._ctx.Pipe()
+        shared = self._ctx.RawArray("d", N_SHARED)
+        proc = self._ctx.Process(target=worker_main, args=(child_conn, shared, self.config), daemon=True,
+                                 name="insertbench-worker")
+        with _single_thread_env():
+            proc.start()
+        child_conn.close()
+        return _Worker(proc, parent_conn, shared)
+
+    def run(self, jobs: list[EpisodeJob], on_ready: Callable[[dict], None], on_result: Callable[[dict], None]) -> None:
+        """Run every job; ``on_ready(meta)`` once per started worker (the policy's declared
+        observations, privilege and obs_mode), ``on_result(record)`` once per job."""
+        pending = deque(jobs)
+        workers = [self._start() for _ in range(min(self.n_workers, len(pending)))]
+        try:
+            while pending or any(w.job is not None for w in workers):
+                for w in workers:
+                    if w.ready and w.job is None and pending:
+                        w.job, w.job_started = pending.popleft(), time.monotonic()
+                        w.conn.send(w.job)
+                wait([w.conn for w in workers] + [w.proc.sentinel for w in workers], timeout=POLL_S)
+                workers = [self._check(w, pending, on_ready, on_result) for w in workers]
+                workers = [w for w in workers if w is not None]
+        finally:
+            for w in workers:
+                _stop(w)
+
+    def _check(self, w: _Worker, pending, on_ready, on_result) -> _Worker | None:
+        """Handle ``w``'s messages, death or overrun deadline; returns the worker to keep
+        (``w`` or its replacement, None if there is no more work for one)."""
+        while w.conn.poll():
+            try:
+                kind, payload = w.conn.recv()
+            except (EOFError, OSError):
+                break
+            if kind == "ready":
+                w.ready = True
+                on_ready(payload)
+            elif kind == "done":
+                if w.job is None or tuple(payload[k] for k in ("env_id", "split", "index")) != w.job.key:
+                    raise HarnessError(f"a worker reported an episode it was not running: {payload}")
+                w.job = None
+                on_result(payload)
+            elif kind == "load_error":
+                raise HarnessError(f"the policy failed to load ({self.config.policy_target}):\n{payload}")
+            else:
+                where = f"episode {w.job.key}" if w.job else "a worker"
+                raise HarnessError(f"{where} failed in the environment, not in the policy:\n{payload}")
+        if not w.proc.is_alive():
+            w.proc.join()
+            if not w.ready:
+                raise HarnessError(f"a worker died while loading the policy {self.config.policy_target} "
+                                   f"(exit code {w.proc.exitcode})")
+            if w.job is not None:
+                self._fail(w, on_result, f"the worker process died (exit code {w.proc.exitcode}) during "
+                                         f"{phase_of(w.shared)}() at step {progress_of(w.shared).steps}")
+            return self._start() if pending else None
+        deadline = w.shared[DEADLINE]
+        if deadline and time.monotonic() > deadline:
+            phase = phase_of(w.shared)
+            _kill(w)
+            if phase == "load" or w.job is None:
+                raise HarnessError(f"loading the policy {self.config.policy_target} took longer than "
+                                   f"{self.config.load_timeout_s:g} s")
+            self._fail(w, on_result, f"{phase}() exceeded the step timeout of {self.config.step_timeout_s:g} s "
+                                     f"at step {progress_of(w.shared).steps}; the worker was killed and replaced")
+            return self._start() if pending else None
+        return w
+
+    def _fail(self, w: _Worker, on_result, message: str) -> None:
+        elapsed = time.monotonic() - w.job_started
+        rec = record(w.job, progress_of(w.shared), success=False, failure_class="policy_error",
+                     failure_message=message, success_time_s=None, wall_s=elapsed,
+                     policy_s=min(elapsed, self.config.step_timeout_s))
+        w.job = None
+        on_result(rec)
+
+
+def _kill(w: _Worker) -> None:
+    w.proc.kill()  # SIGKILL: a hung policy may ignore anything gentler
+    w.proc.join()
+    w.conn.close()
+
+
+def _stop(w: _Worker) -> None:
+    if w.proc.is_alive():
+        with contextlib.suppress(OSError, ValueError):
+            w.conn.send(None)
+        w.proc.join(timeout=5)
+    if w.proc.is_alive():
+        _kill(w)
+    else:
+        w.proc.join()

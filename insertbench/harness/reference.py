@@ -1,0 +1,119 @@
+"""The reference policies, registered as entry points (pyproject.toml) like anyone's:
+
+=============  ==========  ==================================================================
+name           privileged  what it does
+=============  ==========  ==================================================================
+``scripted``   yes         insertbench.expert.ScriptedExpert on the true poses in ``info``
+``blind-push`` no          insertbench.expert.BlindPush on the observed ``ee_pose``: push
+                           straight down from the start, never looking at the target
+``random``     no          a bounded random walk of the commanded pose around the start
+=============  ==========  ==================================================================
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from insertbench import se3
+from insertbench.expert import BlindPush, ExpertConfig, ScriptedExpert
+from insertbench.harness.protocol import PRIVILEGED_INFO_KEY, TaskInfo
+
+
+class ScriptedPolicy:
+    """The privileged scripted expert behind the policy protocol."""
+
+    observations = ()
+    privileged = True
+
+    def __init__(self, config: ExpertConfig = ExpertConfig()):
+        self.config = config
+        self._expert: ScriptedExpert | None = None
+
+    def reset(self, task_info: TaskInfo) -> None:
+        self._expert = ScriptedExpert(task_info.control_hz, self.config)
+
+    def act(self, obs: dict) -> np.ndarray:
+        return self._expert.act(obs[PRIVILEGED_INFO_KEY])
+
+
+class BlindPushPolicy:
+    """The blind straight-down push on what the encoders report (``ee_pose``)."""
+
+    observations = ("ee_pose",)
+    privileged = False
+
+    def __init__(self, speed_mm_s: float = 10.0):
+        self.speed_mm_s = speed_mm_s
+        self._push: BlindPush | None = None
+
+    def reset(self, task_info: TaskInfo) -> None:
+        self._push = BlindPush(task_info.control_hz, speed_mm_s=self.speed_mm_s)
+
+    def act(self, obs: dict) -> np.ndarray:
+        return self._push.act({"T_base_ee": se3.pose9_to_pose(obs["ee_pose"])})
+
+
+@dataclass(frozen=True)
+class RandomWalkConfig:
+    step_mm: float = 1.0  # per-axis standard deviation of a position increment per control step
+    step_deg: float = 0.5  # per-axis standard deviation of a rotation increment (rotation vector)
+    lateral_mm: float = 30.0  # the walk stays within +- this of the start in base x and y ...
+    down_mm: float = 70.0  # ... this far below the start (enough to reach the fixture) ...
+    up_mm: float = 10.0  # ... this far above ...
+    tilt_deg: float = 10.0  # ... and this rotation from the start orientation
+
+
+class RandomWalkPolicy:
+    """The chance floor: from the first observed ``ee_pose``, a random walk of the commanded
+    pose (Gaussian increments, clipped into a box around the start), seeded from
+    ``task_info.seed`` only, so an episode replays exactly. Acts on observations only."""
+
+    observations = ("ee_pose",)
+    privileged = False
+
+    def __init__(self, config: RandomWalkConfig = RandomWalkConfig()):
+        self.config = config
+        self._rng = np.random.default_rng(0)
+        self._start: np.ndarray | None = None
+
+    def reset(self, task_info: TaskInfo) -> None:
+        self._rng = np.random.default_rng(task_info.seed)
+        self._start = None
+        self._offset_p, self._offset_r = np.zeros(3), np.zeros(3)
+
+    def act(self, obs: dict) -> np.ndarray:
+        cfg = self.config
+        if self._start is None:
+            self._start = se3.pose9_to_pose(obs["ee_pose"])
+        self._offset_p = np.clip(self._offset_p + self._rng.normal(0.0, cfg.step_mm * 1e-3, 3),
+                                 np.array([-cfg.lateral_mm, -cfg.lateral_mm, -cfg.down_mm]) * 1e-3,
+                                 np.array([cfg.lateral_mm, cfg.lateral_mm, cfg.up_mm]) * 1e-3)
+        r = self._offset_r + self._rng.normal(0.0, np.deg2rad(cfg.step_deg), 3)
+        limit = np.deg2rad(cfg.tilt_deg)
+        self._offset_r = r if np.linalg.norm(r) <= limit else r * (limit / np.linalg.norm(r))
+        T = se3.make_pose(se3.exp_so3(self._offset_r) @ self._start[:3, :3], self._start[:3, 3] + self._offset_p)
+        return se3.pose_to_pose9(T)
+
+
+# Factories (the entry points): factory(checkpoint=None, **kwargs) -> policy. The reference
+# policies have no checkpoint; kwargs go to the config.
+def _no_checkpoint(name: str, checkpoint: str | None) -> None:
+    if checkpoint is not None:
+        raise ValueError(f"the {name} policy takes no checkpoint")
+
+
+def scripted(checkpoint: str | None = None, **kwargs) -> ScriptedPolicy:
+    _no_checkpoint("scripted", checkpoint)
+    return ScriptedPolicy(ExpertConfig(**kwargs))
+
+
+def blind_push(checkpoint: str | None = None, **kwargs) -> BlindPushPolicy:
+    _no_checkpoint("blind-push", checkpoint)
+    return BlindPushPolicy(**kwargs)
+
+
+def random_walk(checkpoint: str | None = None, **kwargs) -> RandomWalkPolicy:
+    _no_checkpoint("random", checkpoint)
+    return RandomWalkPolicy(RandomWalkConfig(**kwargs))

@@ -1,0 +1,144 @@
+"""The worker process: builds the policy once, then runs the episodes it is sent.
+
+The policy lives here, not in the harness process: an exception, a bad action or a hung
+``act`` costs one episode. Before every policy call the worker writes a deadline into
+memory it shares with the harness (``SharedWatch``); a harness that sees the deadline pass
+kills the worker, records the episode as ``policy_error`` and starts a fresh worker. The
+same shared memory carries the episode's progress, so a killed episode is recorded with
+its steps, depth and errors up to the hang.
+
+Workers start with the ``spawn`` method (a parent holding a GL context hangs fork-started
+workers), with one BLAS/OpenMP thread each (the harness runs one worker per core), and call
+``torch.set_num_threads(1)`` if the policy imported torch (torch is never imported here
+otherwise). A worker exits when the harness goes away.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+import traceback
+from dataclasses import dataclass, field
+
+from insertbench.harness.episode import Progress, Watch
+
+# Shared slots (a multiprocessing RawArray of doubles).
+DEADLINE, PHASE, STEPS, SIM_TIME, DEPTH, LATERAL, PENETRATION, VALID, PROJECTED = range(9)
+N_SHARED = 9
+PHASES = ("idle", "load", "reset", "act")
+SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
+@dataclass(frozen=True)
+class WorkerConfig:
+    policy_target: str  # "package.module:factory"
+    checkpoint: str | None = None
+    policy_kwargs: dict = field(default_factory=dict)
+    step_timeout_s: float = 30.0
+    load_timeout_s: float = 600.0
+    max_steps: int | None = None
+
+
+class SharedWatch(Watch):
+    """Deadlines and progress in shared memory, read by the harness."""
+
+    def __init__(self, shared, config: WorkerConfig):
+        self.shared, self.config = shared, config
+
+    def begin(self, phase: str, step: int = 0) -> None:
+        limit = self.config.load_timeout_s if phase == "load" else self.config.step_timeout_s
+        self.shared[PHASE] = PHASES.index(phase)
+        self.shared[DEADLINE] = time.monotonic() + limit
+
+    def end(self) -> None:
+        self.shared[DEADLINE] = 0.0
+        self.shared[PHASE] = 0
+
+    def progress(self, p: Progress) -> None:
+        s = self.shared
+        s[STEPS], s[SIM_TIME], s[DEPTH], s[LATERAL] = p.steps, p.sim_time_s, p.final_depth_mm, p.lateral_error_mm
+        s[PENETRATION], s[VALID], s[PROJECTED] = p.max_penetration_um, float(p.physics_valid), p.n_projected
+
+
+def progress_of(shared) -> Progress:
+    """The progress a worker last wrote (the harness reads it after killing the worker)."""
+    s = shared
+    return Progress(steps=int(s[STEPS]), sim_time_s=s[SIM_TIME], final_depth_mm=s[DEPTH], lateral_error_mm=s[LATERAL],
+                    max_penetration_um=s[PENETRATION], physics_valid=bool(s[VALID]), n_projected=int(s[PROJECTED]))
+
+
+def phase_of(shared) -> str:
+    return PHASES[int(shared[PHASE])]
+
+
+def worker_main(conn, shared, config: WorkerConfig) -> None:
+    """Entry point of a worker process: messages to the harness are ("ready", meta),
+    ("done", record), ("load_error", text) and ("error", text); jobs come as EpisodeJob,
+    None to stop."""
+    _exit_with_parent()
+    watch = SharedWatch(shared, config)
+    try:
+        from insertbench.harness.loading import load_factory
+        from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
+
+        watch.begin("load")
+        policy = load_factory(config.policy_target)(config.checkpoint, **config.policy_kwargs)
+        observations = check_policy(policy)
+        watch.end()
+    except Exception:
+        conn.send(("load_error", traceback.format_exc()))
+        return
+    _torch_single_thread()
+    privileged = is_privileged(policy)
+    meta = {"observations": list(observations), "privileged": privileged, "obs_mode": obs_mode_for(observations)}
+    conn.send(("ready", meta))
+    try:
+        import gymnasium as gym
+
+        import insertbench  # noqa: F401  (registers the ids)
+        from insertbench.harness.episode import run_episode
+
+        envs = {}
+        while True:
+            try:
+                job = conn.recv()
+            except EOFError:
+                return
+            if job is None:
+                return
+            watch.progress(Progress())  # no stale numbers if this episode dies before its first step
+            if job.env_id not in envs:
+                envs[job.env_id] = gym.make(job.env_id, obs_mode=meta["obs_mode"], disable_env_checker=True)
+            rec = run_episode(envs[job.env_id], policy, job, observations, privileged,
+                              max_steps=config.max_steps, watch=watch)
+            conn.send(("done", rec))
+    except (BrokenPipeError, EOFError):
+        return
+    except Exception:  # the env or the harness failed, not the policy: stop the run
+        conn.send(("error", traceback.format_exc()))
+
+
+def _torch_single_thread() -> None:
+    torch = sys.modules.get("torch")
+    if torch is None:
+        return
+    torch.set_num_threads(1)
+    try:
+        torch.set_num_interop_threads(1)
+    except RuntimeError:  # already fixed once torch has run parallel work
+        pass
+
+
+def _exit_with_parent() -> None:
+    """Exit if the harness dies (e.g. SIGKILL): a hung policy would otherwise outlive it."""
+    parent = os.getppid()
+
+    def watch_parent():
+        while True:
+            time.sleep(0.5)
+            if os.getppid() != parent:
+                os._exit(3)
+
+    threading.Thread(target=watch_parent, daemon=True).start()

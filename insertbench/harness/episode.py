@@ -91,6 +91,8 @@ def record(job: EpisodeJob, progress: Progress, *, success: bool, failure_class:
 
 def check_action(action, shape: tuple[int, ...]) -> np.ndarray:
     """The action as a float64 array, or PolicyError saying what is wrong with it."""
+    if action is None:
+        raise PolicyError("act() returned None instead of an action")
     try:
         a = np.asarray(action, dtype=np.float64)
     except (TypeError, ValueError) as exc:

@@ -1,0 +1,286 @@
+"""``insertbench leaderboard``: check every results file under ``leaderboard/results/`` and
+render ``leaderboard/README.md`` (the paper's tables: methods x six tasks + average, in
+distribution and out of distribution) and ``success_vs_clearance.png``.
+
+Each file gets a verdict:
+
+- **rejected** (not shown, listed with the reason): not valid against the schema; a summary
+  that disagrees with its episodes; an episode count other than the protocol's per task and
+  split; public seeds that are not the public list; salted seeds that do not match the salt
+  the leaderboard was given; episodes cut short (``max_steps``).
+- **stale** (shown, marked): written by another insertbench version or MuJoCo, or for a task
+  whose TaskSpec hash or asset hash differs from the current task's: the numbers were
+  measured on a different benchmark.
+- **ok** (shown). A salted file whose seeds match the salt in ``INSERTBENCH_SEED_SALT`` is
+  **verified**; without the salt its seeds cannot be checked and it is not.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import insertbench
+from insertbench.harness import results
+from insertbench.harness.seeds import SALT_ENV, episode_seeds, salt_digest
+from insertbench.harness.summary import summarise, wilson_interval
+from insertbench.tasks import registered_ids
+
+LEADERBOARD_EPISODES = 100  # per task and split: the protocol
+TABLE_SPLITS = (("id", "In distribution (`id`)"), ("ood", "Out of distribution (`ood`)"))
+README_NAME, PLOT_NAME = "README.md", "success_vs_clearance.png"
+PRIVILEGED_MARK, VERIFIED_MARK = "†", "✓"
+
+
+@dataclass
+class Verdict:
+    path: Path
+    status: str = "ok"  # ok | stale | rejected
+    reasons: list[str] = field(default_factory=list)
+    verified: bool = False
+    doc: dict | None = None
+
+    def reject(self, reason: str) -> "Verdict":
+        self.status = "rejected"
+        self.reasons.append(reason)
+        return self
+
+
+@dataclass
+class Report:
+    verdicts: list[Verdict]
+    readme: Path
+    plot: Path
+
+
+def current_state() -> dict:
+    """What results are checked against: this insertbench, this MuJoCo, these tasks."""
+    import mujoco
+
+    return {"insertbench_version": insertbench.__version__, "mujoco": mujoco.__version__,
+            "tasks": results.task_fingerprints(registered_ids())}
+
+
+def check(doc: dict, path: Path, current: dict, required_episodes: int = LEADERBOARD_EPISODES,
+          salt: str | None = None) -> Verdict:
+    """The verdict on one results document (module doc)."""
+    v = Verdict(path, doc=doc)
+    try:
+        results.validate(doc)
+    except results.ResultsInvalid as exc:
+        return v.reject(str(exc))
+    settings = doc["settings"]
+    unknown = [t for t in settings["tasks"] if t not in current["tasks"] or t not in doc["tasks"]]
+    if unknown:
+        return v.reject(f"unknown tasks or tasks without fingerprints: {', '.join(unknown)}")
+    if settings["max_steps"] is not None:
+        return v.reject(f"episodes were cut at max_steps={settings['max_steps']}: not the benchmark protocol")
+    if settings["episodes"] != required_episodes:
+        return v.reject(f"{settings['episodes']} episodes per task and split; the leaderboard needs {required_episodes}")
+    cells = {(t, s): [] for t in settings["tasks"] for s in settings["splits"]}
+    for e in doc["episodes"]:
+        if (e["env_id"], e["split"]) not in cells:
+            return v.reject(f"episode of {e['env_id']} / {e['split']} outside the run's tasks and splits")
+        cells[(e["env_id"], e["split"])].append(e["index"])
+    for (task, split), indices in cells.items():
+        if sorted(indices) != list(range(settings["episodes"])):
+            return v.reject(f"episode counts: {task} / {split} has {len(indices)} episodes "
+                            f"(indices must be 0..{settings['episodes'] - 1}, each once)")
+    recomputed = summarise(doc["episodes"], settings["tasks"], settings["splits"])
+    difference = _first_difference(recomputed, doc["summary"])
+    if difference:
+        return v.reject(f"summary disagrees with its episodes: {difference}")
+    seed_problem = _check_seeds(doc, salt, v)
+    if seed_problem:
+        return v.reject(seed_problem)
+
+    stale = []
+    if doc["insertbench_version"] != current["insertbench_version"]:
+        stale.append(f"insertbench {doc['insertbench_version']} (now {current['insertbench_version']})")
+    if doc["software"]["mujoco"] != current["mujoco"]:
+        stale.append(f"MuJoCo {doc['software']['mujoco']} (now {current['mujoco']})")
+    for task in settings["tasks"]:
+        then, now = doc["tasks"][task], current["tasks"][task]
+        changed = [k.replace("_", " ") for k in ("spec_hash", "asset_hash", "pose_noise", "control_hz")
+                   if then[k] != now[k]]
+        if changed:
+            stale.append(f"{task.split('/')[1]}: {', '.join(changed)} changed")
+    if stale:
+        v.status = "stale"
+        v.reasons.append("stale: " + "; ".join(stale))
+    return v
+
+
+def _check_seeds(doc: dict, salt: str | None, v: Verdict) -> str | None:
+    """A rejection reason, or None (and ``v.verified`` / a note for salted files)."""
+    mode = doc["seeds"]["mode"]
+    if mode == "salted":
+        if salt is None:
+            v.reasons.append(f"salted seeds not checked (no {SALT_ENV}): not verified")
+            return None
+        if doc["seeds"]["salt_sha256"] != salt_digest(salt):
+            return "salted with a different salt than the leaderboard's"
+    key = salt if mode == "salted" else None
+    wrong = [(e, want) for e in doc["episodes"]
+             if (e["seed"], e["policy_seed"]) != ((want := episode_seeds(e["split"], e["index"], key)).env_seed,
+                                                  want.policy_seed)]
+    if wrong:
+        e, want = wrong[0]
+        return (f"foreign seeds: {len(wrong)} episodes are not on the {mode} seed list (e.g. {e['env_id']} "
+                f"{e['split']} #{e['index']}: seed {e['seed']}, the list has {want.env_seed})")
+    v.verified = mode == "salted"
+    return None
+
+
+def _first_difference(a, b, where: str = "summary") -> str | None:
+    if isinstance(a, dict) and isinstance(b, dict):
+        if a.keys() != b.keys():
+            return f"{where}: keys {sorted(a)} vs {sorted(b)}"
+        return next((d for k in a if (d := _first_difference(a[k], b[k], f"{where}.{k}"))), None)
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return f"{where}: {len(a)} rows recomputed, {len(b)} stored"
+        return next((d for i, (x, y) in enumerate(zip(a, b)) if (d := _first_difference(x, y, f"{where}[{i}]"))), None)
+    if isinstance(a, float) or isinstance(b, float):
+        if a is None or b is None or not math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12):
+            return f"{where}: recomputed {a}, stored {b}"
+        return None
+    return None if a == b else f"{where}: recomputed {a!r}, stored {b!r}"
+
+
+# ------------------------------------------------------------------------------ render
+def _task_label(env_id: str) -> str:
+    return env_id.split("/")[1].removesuffix("-v0").replace("MetalPart-", "MetalPart ").replace("mm", " mm")
+
+
+def _label(v: Verdict) -> str:
+    policy = v.doc["policy"]
+    marks = (PRIVILEGED_MARK if policy["privileged"] else "") + (VERIFIED_MARK if v.verified else "")
+    label = f"`{policy['id']}`{' ' + marks if marks else ''}"
+    return label + (" (stale)" if v.status == "stale" else "")
+
+
+def _cells(v: Verdict) -> dict:
+    return {(r["env_id"], r["split"]): r for r in v.doc["summary"]}
+
+
+def table(shown: list[Verdict], split: str) -> str:
+    """The paper's table for one split: success % [95 % CI] per task, and the average."""
+    tasks = list(registered_ids())
+    lines = ["| Method | " + " | ".join(f"{i} {_task_label(t)}" for i, t in enumerate(tasks, 1)) + " | Average |",
+             "|---|" + "---|" * (len(tasks) + 1)]
+    for v in shown:
+        cells, row = _cells(v), []
+        for t in tasks:
+            r = cells.get((t, split))
+            row.append("—" if r is None else _fmt(r["success_rate"], r["ci95"]))
+        rows = [cells.get((t, split)) for t in tasks]
+        if all(rows):  # equal episodes per cell: the mean rate is the pooled rate
+            k, n = sum(r["successes"] for r in rows), sum(r["episodes"] for r in rows)
+            row.append(_fmt(k / n, wilson_interval(k, n)))
+        else:
+            row.append("—")
+        lines.append(f"| {_label(v)} | " + " | ".join(row) + " |")
+    if not shown:
+        lines.append("| (no results yet) |" + " — |" * (len(tasks) + 1))
+    return "\n".join(lines)
+
+
+def _fmt(rate: float, ci) -> str:
+    return f"{100 * rate:.0f} [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]"
+
+
+def _order(v: Verdict) -> tuple:
+    rows = [r for r in v.doc["summary"] if r["split"] == "id"]
+    rate = sum(r["success_rate"] for r in rows) / len(rows) if rows else -1.0
+    return (v.status == "stale", -rate, v.doc["policy"]["id"], v.path.name)
+
+
+def render_readme(verdicts: list[Verdict], required_episodes: int, plot_name: str = PLOT_NAME) -> str:
+    shown = sorted((v for v in verdicts if v.status != "rejected"), key=_order)
+    out = ["# InsertBench leaderboard", "",
+           "<!-- Generated by `insertbench leaderboard` from leaderboard/results/*.json: do not edit. -->", "",
+           f"Success rate (%) over {required_episodes} episodes per task and split, with its Wilson 95 % interval "
+           "in brackets; tasks numbered as in the paper (1 loosest ... 6 USB-C). Average: the pooled rate over the "
+           "six tasks, with its interval. \"—\": not run. "
+           f"{PRIVILEGED_MARK} privileged (acts on the simulator's ground truth, not a fair comparison); "
+           f"{VERIFIED_MARK} verified (rerun by a maintainer on salted seeds). Protocol and checks: "
+           "[docs/harness.md](../docs/harness.md).", ""]
+    for split, title in TABLE_SPLITS:
+        out += [f"## {title}", "", table(shown, split), ""]
+    out += [f"![success against clearance]({plot_name})", "", "## Files", "",
+            "| file | status | policy | seeds | insertbench | notes |", "|---|---|---|---|---|---|"]
+    for v in sorted(verdicts, key=lambda v: v.path.name):
+        d = v.doc if isinstance(v.doc, dict) else {}
+        policy = d.get("policy", {}).get("id", "?") if isinstance(d.get("policy"), dict) else "?"
+        seeds = d.get("seeds", {}).get("mode", "?") if isinstance(d.get("seeds"), dict) else "?"
+        status = v.status + (", verified" if v.verified else "")
+        notes = "; ".join(v.reasons).replace("|", "\\|").replace("\n", " ") or "—"
+        out.append(f"| `{v.path.name}` | {status} | `{policy}` | {seeds} | {d.get('insertbench_version', '?')} | {notes} |")
+    return "\n".join(out) + "\n"
+
+
+def render_plot(verdicts: list[Verdict], path: Path) -> None:
+    """Success (%) against total clearance (log axis), one line per method, per split."""
+    try:
+        import matplotlib
+    except ImportError:
+        raise ImportError("the leaderboard's plot needs matplotlib: pip install 'insertbench[leaderboard]'") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    shown = sorted((v for v in verdicts if v.status != "rejected"), key=_order)
+    clearance = {t: f["clearance_mm"] for t, f in results.task_fingerprints(registered_ids()).items()}
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
+    for ax, (split, title) in zip(axes, TABLE_SPLITS):
+        for v in shown:
+            rows = sorted((r for r in v.doc["summary"] if r["split"] == split and r["env_id"] in clearance),
+                          key=lambda r: clearance[r["env_id"]])
+            if not rows:
+                continue
+            x = [clearance[r["env_id"]] for r in rows]
+            y = [100 * r["success_rate"] for r in rows]
+            err = [[100 * (r["success_rate"] - r["ci95"][0]) for r in rows],
+                   [100 * (r["ci95"][1] - r["success_rate"]) for r in rows]]
+            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=_label(v).replace("`", ""))
+        ax.set_xscale("log")
+        ax.set_xlabel("total clearance (mm)")
+        ax.set_title(title.replace("`", ""))
+        ax.set_ylim(-5, 105)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("success (%), 95 % interval")
+    if shown:
+        axes[1].legend(fontsize=8, loc="lower right")
+    fig.savefig(path, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+
+
+def build(results_dir="leaderboard/results", out_dir="leaderboard", required_episodes: int | None = None,
+          salt: str | None = None) -> Report:
+    """Check every ``*.json`` in ``results_dir`` and write the README and the plot to
+    ``out_dir``. The salt defaults to ``INSERTBENCH_SEED_SALT`` (unset: salted files are
+    shown unverified)."""
+    results_dir, out_dir = Path(results_dir), Path(out_dir)
+    if not results_dir.is_dir():
+        raise FileNotFoundError(f"no results folder {results_dir}")
+    required = LEADERBOARD_EPISODES if required_episodes is None else required_episodes
+    salt = salt if salt is not None else (os.environ.get(SALT_ENV) or None)
+    current = current_state()
+    verdicts = []
+    for path in sorted(results_dir.glob("*.json")):
+        try:
+            doc = results.load(path)
+        except (OSError, ValueError) as exc:
+            verdicts.append(Verdict(path).reject(f"not readable as JSON: {exc}"))
+            continue
+        if not isinstance(doc, dict):
+            verdicts.append(Verdict(path).reject("not a results object"))
+            continue
+        verdicts.append(check(doc, path, current, required, salt))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    readme, plot = out_dir / README_NAME, out_dir / PLOT_NAME
+    render_plot(verdicts, plot)
+    readme.write_text(render_readme(verdicts, required, PLOT_NAME))
+    return Report(verdicts, readme, plot)

@@ -1,0 +1,61 @@
+"""One episode in-process: what the policy sees, and its mistakes recorded as policy_error."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import insertbench  # noqa: F401
+from harness_test_policies import Misbehaving, Recorder
+from insertbench.harness.episode import EpisodeJob, PolicyError, check_action, run_episode
+
+ENV_ID = "InsertBench/MetalPart-0.28mm-v0"
+JOB = EpisodeJob(ENV_ID, "id", index=0, seed=1_000_000, policy_seed=12345)
+
+
+@pytest.fixture(scope="module")
+def env():
+    env = gym.make(ENV_ID, disable_env_checker=True)
+    yield env
+    env.close()
+
+
+def test_a_policy_sees_only_what_it_declares_and_its_own_seed(env):
+    policy = Recorder(observations=("ee_pose", "rel_pose"))
+    rec = run_episode(env, policy, JOB, policy.observations, privileged=False, max_steps=3)
+    assert all(set(obs) == {"ee_pose", "rel_pose"} for obs in policy.seen)
+    (info,) = policy.task_infos
+    assert (info.env_id, info.split, info.seed, info.obs_mode, info.control_hz) == (ENV_ID, "id", 12345, "pose", 30.0)
+    assert info.action_space.shape == (9,) and info.goal == {}
+    assert rec["steps"] == 3 and rec["failure_class"] == "timeout" and "max_steps=3" in rec["failure_message"]
+    assert rec["seed"] == 1_000_000 and rec["policy_seed"] == 12345 and not rec["success"]
+
+
+def test_a_privileged_policy_gets_the_true_info(env):
+    policy = Recorder(observations=("ee_pose",), privileged=True)
+    run_episode(env, policy, JOB, policy.observations, privileged=True, max_steps=2)
+    obs = policy.seen[0]
+    assert set(obs) == {"ee_pose", "info"} and obs["info"]["T_base_source"].shape == (4, 4)
+
+
+@pytest.mark.parametrize("mode,message", [("raise", "act() raised RuntimeError: deliberate failure"),
+                                          ("nan", "NaN or inf"), ("shape", "shape (7,), expected (9,)"),
+                                          ("raise_in_reset", "reset() raised KeyError")])
+def test_policy_mistakes_end_the_episode_as_policy_error(env, mode, message):
+    policy = Misbehaving(plan={"MetalPart-0.28mm-v0": mode}, at_step=3)
+    rec = run_episode(env, policy, JOB, policy.observations, privileged=False, max_steps=10)
+    assert rec["failure_class"] == "policy_error" and not rec["success"]
+    assert message in rec["failure_message"]
+    assert rec["steps"] == (0 if mode == "raise_in_reset" else 2)  # the steps before the mistake
+    assert rec["final_depth_mm"] is not None  # the state at the mistake is recorded
+
+
+@pytest.mark.parametrize("action,match", [(None, "returned None"), ([1, 2], "shape"), (np.full(9, np.inf), "NaN or inf"),
+                                          (np.zeros(9), "not a pose"), ("abc", "not numeric")])
+def test_bad_actions_are_described(action, match):
+    with pytest.raises(PolicyError, match=match):
+        check_action(action, (9,))
+
+
+def test_a_good_action_passes_unchanged():
+    a = np.array([0.3, 0.0, 0.1, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
+    np.testing.assert_array_equal(check_action(a.tolist(), (9,)), a)

@@ -1,0 +1,58 @@
+"""The protocol's observation keys are the env's, and policies are checked when built."""
+
+import gymnasium as gym
+import pytest
+
+import insertbench  # noqa: F401
+from insertbench.env import OBS_MODES
+from insertbench.harness.protocol import check_policy, obs_mode_for
+from insertbench.harness.reference import BlindPushPolicy, ScriptedPolicy
+
+
+@pytest.mark.parametrize("mode", OBS_MODES)
+def test_the_chosen_obs_mode_provides_exactly_the_keys_it_is_chosen_for(mode):
+    env = gym.make("InsertBench/MetalPart-0.28mm-v0", obs_mode=mode, disable_env_checker=True)
+    keys = tuple(env.observation_space.spaces)
+    assert obs_mode_for(keys) == mode
+    env.close()
+
+
+def test_smallest_obs_mode_is_picked():
+    assert obs_mode_for(()) == "pose"
+    assert obs_mode_for(("rel_pose", "wrist_ft")) == "pose"
+    assert obs_mode_for(("rel_pose", "goal_rgb")) == "pose+rgbd"
+    assert obs_mode_for(("pointcloud",)) == "pose+pointcloud"
+    assert obs_mode_for(("depth", "pointcloud")) == "all"
+    with pytest.raises(ValueError, match="unknown observation keys"):
+        obs_mode_for(("rel_pose", "T_base_source"))
+
+
+class _NoAct:
+    observations = ()
+
+    def reset(self, task_info):
+        pass
+
+
+class _BadObs(_NoAct):
+    observations = "rel_pose"
+
+    def act(self, obs):
+        return obs
+
+
+class _BadPrivilege(_BadObs):
+    observations = ()
+    privileged = "yes"
+
+
+@pytest.mark.parametrize("policy,match", [(_NoAct(), "lacks act"), (_BadObs(), "tuple of observation keys"),
+                                          (_BadPrivilege(), "True or False")])
+def test_policies_that_break_the_protocol_are_refused(policy, match):
+    with pytest.raises(TypeError, match=match):
+        check_policy(policy)
+
+
+def test_reference_policies_declare_what_they_read():
+    assert check_policy(ScriptedPolicy()) == () and ScriptedPolicy.privileged
+    assert check_policy(BlindPushPolicy()) == ("ee_pose",) and not BlindPushPolicy.privileged

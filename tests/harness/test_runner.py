@@ -1,0 +1,113 @@
+"""The runner survives its policy (exceptions, NaN, wrong shapes, hangs, a dying process),
+and a run killed with SIGKILL and resumed equals one that was never interrupted."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from insertbench.harness import results
+from insertbench.harness.episode import TIMING_FIELDS
+from insertbench.harness.pool import HarnessError
+from insertbench.harness.runner import EvalConfig, evaluate
+from insertbench.tasks import registered_ids
+
+ROOT = Path(__file__).resolve().parents[2]
+TASKS = tuple(registered_ids())  # Plug, MetalPart 0.28 / 0.08 / 0.03 / 0.01, USB-C
+PLAN = {"Plug-v0": "raise", "MetalPart-0.28mm-v0": "nan", "MetalPart-0.08mm-v0": "hang",
+        "MetalPart-0.03mm-v0": "shape", "MetalPart-0.01mm-v0": "exit", "USBC-v0": "ok"}
+
+
+def test_bad_policies_fail_their_episodes_and_the_run_goes_on(tmp_path):
+    out = tmp_path / "bad.json"
+    doc = evaluate(EvalConfig(policy="harness_test_policies:misbehaving",
+                              policy_kwargs={"plan": PLAN, "at_step": 3},
+                              tasks=TASKS, splits=("id",), episodes=1, workers=2, step_timeout_s=1.0,
+                              max_steps=6, out=str(out), progress=False))
+    by_task = {}
+    for e in doc["episodes"]:
+        by_task.setdefault(e["env_id"].split("/")[1], []).append(e)
+    assert sorted(by_task) == sorted(PLAN) and all(len(es) == 1 for es in by_task.values())  # nothing lost
+    expected = {"raise": "act() raised RuntimeError: deliberate failure", "nan": "NaN or inf",
+                "hang": "act() exceeded the step timeout of 1 s at step 2; the worker was killed",
+                "shape": "shape (7,), expected (9,)", "exit": "worker process died (exit code 7) during act() at step 2"}
+    for task, mode in PLAN.items():
+        for e in by_task[task]:
+            if mode == "ok":  # ran to the harness's step limit
+                assert e["failure_class"] == "timeout" and e["steps"] == 6, e
+            else:
+                assert e["failure_class"] == "policy_error" and expected[mode] in e["failure_message"], e
+                assert e["steps"] == 2 and not e["success"]
+    assert json.loads(out.read_text()) == doc and not results.log_path(out).exists()
+    (row,) = [r for r in doc["summary"] if r["env_id"] == "InsertBench/Plug-v0"]
+    assert row["failures"] == {"policy_error": 1}
+
+
+def test_workers_run_torch_on_one_thread():
+    pytest.importorskip("torch")
+    doc = evaluate(EvalConfig(policy="harness_test_policies:misbehaving", policy_kwargs={"plan": {}, "check_torch": True},
+                              tasks=TASKS[1:2], splits=("id",), episodes=1, workers=1, max_steps=3, progress=False))
+    (e,) = doc["episodes"]
+    assert e["failure_class"] == "timeout" and e["steps"] == 3, e  # NaN (policy_error) with more threads
+
+
+def test_a_policy_that_cannot_load_stops_the_run_with_its_error():
+    with pytest.raises(HarnessError, match="(?s)failed to load.*no attribute"):
+        evaluate(EvalConfig(policy="harness_test_policies:not_there", tasks=TASKS[:1], splits=("id",), episodes=1,
+                            workers=1, progress=False))
+
+
+def _strip_timing(doc: dict) -> dict:
+    doc = json.loads(json.dumps(doc))
+    for key in ("created", "finished"):
+        doc.pop(key)
+    for e in doc["episodes"]:
+        for key in TIMING_FIELDS:
+            e.pop(key)
+    return doc
+
+
+def test_resume_after_sigkill_equals_an_uninterrupted_run(tmp_path):
+    # A stochastic policy (the random walk, seeded from task_info) on two tasks.
+    args = dict(policy="insertbench.harness.reference:random_walk", tasks=TASKS[1:3], splits=("id",), episodes=4,
+                workers=2, max_steps=40)
+    whole = evaluate(EvalConfig(**args, out=str(tmp_path / "whole.json"), progress=False))
+
+    out = tmp_path / "killed.json"
+    log = results.log_path(out)
+    cmd = [sys.executable, "-m", "insertbench.cli", "eval", "--policy", args["policy"], "--tasks", ",".join(args["tasks"]),
+           "--splits", "id", "--episodes", "4", "--workers", "2", "--max-steps", "40", "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            env=dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(Path(__file__).parent)])))
+    deadline = time.monotonic() + 120
+    while not (log.exists() and log.read_text().count("\n") >= 3):  # header + 2 episodes
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.monotonic() < deadline, "the run never got going"
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)  # mid-run: the workers are on their next episodes
+    proc.wait()
+    proc.stderr.close()
+    _, done = results.read_log(log)
+    assert 2 <= len(done) < 8 and not out.exists()
+    with open(log, "a") as f:
+        f.write('{"env_id": "InsertBench/Metal')  # as if the kill had cut a line
+
+    resumed = evaluate(EvalConfig(**args, out=str(out), resume=True, progress=False))
+    assert _strip_timing(resumed) == _strip_timing(whole)
+    assert json.loads(out.read_text()) == resumed and not log.exists()
+    # Resuming a finished run changes nothing; a changed setting is refused.
+    assert evaluate(EvalConfig(**args, out=str(out), resume=True, progress=False)) == resumed
+    with pytest.raises(HarnessError, match="settings differ"):
+        evaluate(EvalConfig(**dict(args, episodes=5), out=str(out), resume=True, progress=False))
+
+
+def test_existing_results_are_never_overwritten(tmp_path):
+    out = tmp_path / "r.json"
+    out.write_text("{}")
+    with pytest.raises(HarnessError, match="exists"):
+        evaluate(EvalConfig(tasks=TASKS[:1], splits=("id",), episodes=1, out=str(out), progress=False))

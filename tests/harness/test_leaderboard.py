@@ -1,0 +1,163 @@
+"""The leaderboard accepts consistent results files, rejects inconsistent ones with the
+reason, marks stale, privileged and verified rows, and renders the paper's tables."""
+
+import json
+
+import pytest
+
+from insertbench.cli import main
+from insertbench.harness import leaderboard, results
+from insertbench.harness.seeds import episode_seeds, salt_digest
+from insertbench.tasks import registered_ids
+
+N = 5  # episodes per cell in these files (the real leaderboard needs 100)
+TASKS = list(registered_ids())
+
+
+@pytest.fixture(scope="module")
+def fingerprints():
+    return results.task_fingerprints(TASKS)
+
+
+def make_doc(fingerprints, policy_id="method-a", tasks=TASKS, splits=("id", "ood"), successes=N, privileged=False,
+             salt=None):
+    """A results document as `insertbench eval` writes it, with made-up outcomes:
+    ``successes`` of every N episodes succeed."""
+    policy = {"id": policy_id, "target": "pkg.mod:make", "source": "import path", "privileged": privileged,
+              "observations": ["rel_pose"], "obs_mode": "pose", "checkpoint": None, "checkpoint_sha256": None,
+              "kwargs": {}}
+    settings = {"tasks": list(tasks), "splits": list(splits), "episodes": N, "workers": 2, "step_timeout_s": 30.0,
+                "max_steps": None}
+    seeds = {"mode": "salted" if salt else "public", "salt_sha256": salt_digest(salt) if salt else None}
+    header = results.build_header(policy=policy, seeds=seeds, settings=settings,
+                                  tasks={t: fingerprints[t] for t in tasks})
+    episodes = []
+    for t in tasks:
+        for s in splits:
+            for i in range(N):
+                ok = i < successes
+                sd = episode_seeds(s, i, salt)
+                episodes.append({"env_id": t, "split": s, "index": i, "seed": sd.env_seed, "policy_seed": sd.policy_seed,
+                                 "success": ok, "failure_class": None if ok else "jam", "failure_message": None,
+                                 "steps": 300, "sim_time_s": 10.0, "success_time_s": 10.0 if ok else None,
+                                 "final_depth_mm": 14.5 if ok else 3.0, "lateral_error_mm": 0.01,
+                                 "max_penetration_um": 0.4, "physics_valid": True, "n_projected": 0, "wall_s": 2.0,
+                                 "policy_s": 0.1})
+    return json.loads(json.dumps(results.finalise(header, episodes)))  # as read from a file: nothing shared
+
+
+def _check(doc, fingerprints, salt=None):
+    current = {"insertbench_version": results.insertbench.__version__, "mujoco": doc["software"]["mujoco"],
+               "tasks": fingerprints}
+    return leaderboard.check(doc, results.Path("x.json"), current, required_episodes=N, salt=salt)
+
+
+def test_a_consistent_file_is_accepted(fingerprints):
+    v = _check(make_doc(fingerprints), fingerprints)
+    assert (v.status, v.reasons, v.verified) == ("ok", [], False)
+
+
+def _tamper_summary(d):
+    d["summary"][0]["successes"] -= 1
+
+
+def _foreign_seed(d):
+    d["episodes"][3]["seed"] += 1
+
+
+def _drop_episode(d):
+    d["episodes"].pop()
+    d["summary"] = results.summarise(d["episodes"], d["settings"]["tasks"], d["settings"]["splits"])
+
+
+def _cut_short(d):
+    d["settings"]["max_steps"] = 100
+
+
+def _fewer_episodes(d):
+    d["settings"]["episodes"] = N - 1
+
+
+def _break_schema(d):
+    del d["episodes"][0]["seed"]
+
+
+@pytest.mark.parametrize("tamper,reason", [
+    (_tamper_summary, "summary disagrees with its episodes: summary[0].successes"),
+    (_foreign_seed, "foreign seeds: 1 episodes are not on the public seed list"),
+    (_drop_episode, "episode counts: InsertBench/USBC-v0 / ood has 4 episodes"),
+    (_cut_short, "max_steps=100"),
+    (_fewer_episodes, f"{N - 1} episodes per task and split; the leaderboard needs {N}"),
+    (_break_schema, "episodes/0: 'seed' is a required property"),
+])
+def test_inconsistent_files_are_rejected_with_the_reason(fingerprints, tamper, reason):
+    doc = make_doc(fingerprints)
+    tamper(doc)
+    v = _check(doc, fingerprints)
+    assert v.status == "rejected" and reason in "; ".join(v.reasons), v.reasons
+
+
+def test_files_for_other_task_geometry_or_versions_are_stale(fingerprints):
+    doc = make_doc(fingerprints)
+    doc["tasks"]["InsertBench/USBC-v0"]["asset_hash"] = "0" * 16
+    doc["tasks"]["InsertBench/Plug-v0"]["spec_hash"] = "0" * 16
+    v = _check(doc, fingerprints)
+    assert v.status == "stale" and "USBC-v0: asset hash changed" in v.reasons[0] and "Plug-v0: spec hash" in v.reasons[0]
+    doc = make_doc(fingerprints)
+    doc["insertbench_version"] = "0.0.1"
+    assert "insertbench 0.0.1" in _check(doc, fingerprints).reasons[0]
+
+
+def test_only_salted_files_checked_against_the_salt_are_verified(fingerprints):
+    doc = make_doc(fingerprints, salt="s3cret")
+    assert _check(doc, fingerprints, salt="s3cret").verified
+    unchecked = _check(doc, fingerprints)
+    assert unchecked.status == "ok" and not unchecked.verified and "not checked" in unchecked.reasons[0]
+    assert _check(doc, fingerprints, salt="other").status == "rejected"
+    doc["episodes"][0]["seed"] += 1  # a salted file with a seed off the salted list
+    doc["summary"] = results.summarise(doc["episodes"], TASKS, ["id", "ood"])
+    assert "foreign seeds" in _check(doc, fingerprints, salt="s3cret").reasons[0]
+    assert not _check(make_doc(fingerprints), fingerprints, salt="s3cret").verified  # public seeds
+
+
+def test_the_leaderboard_renders_the_papers_tables_and_the_plot(fingerprints, tmp_path):
+    folder = tmp_path / "results"
+    folder.mkdir()
+    docs = {"expert.json": make_doc(fingerprints, "scripted", privileged=True),
+            "partial.json": make_doc(fingerprints, "method-b", tasks=TASKS[:2], splits=("id",), successes=3)}
+    bad = make_doc(fingerprints, "cheater")
+    _foreign_seed(bad)
+    docs["cheater.json"] = bad
+    for name, doc in docs.items():
+        (folder / name).write_text(json.dumps(doc))
+    (folder / "broken.json").write_text("{not json")
+
+    report = leaderboard.build(folder, tmp_path / "board", required_episodes=N)
+    status = {v.path.name: v.status for v in report.verdicts}
+    assert status == {"expert.json": "ok", "partial.json": "ok", "cheater.json": "rejected", "broken.json": "rejected"}
+    text = report.readme.read_text()
+    id_table = text[text.index("## In distribution"):text.index("## Out of distribution")]
+    ood_table = text[text.index("## Out of distribution"):text.index("![")]
+    # 5/5: 100 % with the Wilson interval [57, 100]; 3/5: 60 [23, 88]; the average pools the six
+    # tasks (30/30: [89, 100]).
+    assert "| `scripted` † | " + " | ".join(["100 [57, 100]"] * 6) + " | 100 [89, 100] |" in id_table
+    assert "| `method-b` | 60 [23, 88] | 60 [23, 88] | — | — | — | — | — |" in id_table
+    assert "| `method-b` | — | — | — | — | — | — | — |" in ood_table
+    assert "cheater" not in id_table and "foreign seeds" in text and "not readable as JSON" in text
+    assert id_table.index("scripted") < id_table.index("method-b")  # best first
+    assert report.plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and report.plot.stat().st_size > 10_000
+
+
+def test_leaderboard_command_fails_when_a_file_is_rejected(fingerprints, tmp_path, capsys):
+    folder = tmp_path / "results"
+    folder.mkdir()
+    (folder / "ok.json").write_text(json.dumps(make_doc(fingerprints)))
+    argv = ["leaderboard", "--results", str(folder), "--out-dir", str(tmp_path), "--episodes", str(N)]
+    assert main(argv) == 0
+    doc = make_doc(fingerprints)
+    _tamper_summary(doc)
+    (folder / "bad.json").write_text(json.dumps(doc))
+    assert main(argv) == 1
+    assert "rejected  bad.json: summary disagrees" in capsys.readouterr().out
+    with pytest.raises(SystemExit, match="no results folder"):
+        main(["leaderboard", "--results", str(tmp_path / "nope"), "--out-dir", str(tmp_path)])

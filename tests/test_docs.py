@@ -22,3 +22,26 @@ def test_readme_has_exactly_two_setup_commands():
                         'pip install -e ".[test]" && python -m pytest']
     ci = (DOCS.parent / ".ci" / "run").read_text()
     assert commands[1] in ci  # CI runs the README's test command
+
+
+def test_harness_doc_lists_every_eval_option_and_reference_policy():
+    import argparse
+    import re
+
+    from conftest import declared_policy_entry_points
+    from insertbench.harness import cli
+    from insertbench.harness.episode import FAILURE_CLASSES
+    from insertbench.harness.seeds import PUBLIC_BASE
+
+    text = (DOCS / "harness.md").read_text()
+    sub = argparse.ArgumentParser().add_subparsers()
+    cli.add_parsers(sub)
+    options = {o for a in sub.choices["eval"]._actions for o in a.option_strings if o.startswith("--")} - {"--help"}
+    documented = set(re.findall(r"^\| `(--[a-z-]+)` \|", text, flags=re.M))
+    assert documented == options - {"--quiet"}
+    policies = set(re.findall(r"^\| `([a-z-]+)` \| (?:yes|no) \|", text, flags=re.M))
+    assert policies == set(declared_policy_entry_points())
+    for split, base in PUBLIC_BASE.items():
+        assert f"{split}: {base:,}".replace(",", " ") in text.replace("\n  ", " ")
+    for cls in FAILURE_CLASSES:
+        assert f"`{cls}`" in text

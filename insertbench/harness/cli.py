@@ -63,6 +63,9 @@ def cmd_eval(args) -> int:
         doc = evaluate(config)
     except (ValueError, PolicyNotFound, FileNotFoundError, HarnessError) as exc:
         raise SystemExit(f"insertbench eval: {exc}") from None
+    except KeyboardInterrupt:
+        resume = f"; the finished episodes are kept: continue with --resume --out {args.out}" if args.out else ""
+        raise SystemExit(f"insertbench eval: interrupted{resume}") from None
     print(format_table(doc))
     if args.out:
         print(f"results: {args.out}")

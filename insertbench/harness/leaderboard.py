@@ -152,7 +152,8 @@ def _first_difference(a, b, where: str = "summary") -> str | None:
 
 # ------------------------------------------------------------------------------ render
 def _task_label(env_id: str) -> str:
-    return env_id.split("/")[1].removesuffix("-v0").replace("MetalPart-", "MetalPart ").replace("mm", " mm")
+    name = env_id.split("/")[1].removesuffix("-v0")
+    return name.replace("MetalPart-", "MetalPart ").replace("mm", " mm").replace("USBC", "USB-C")
 
 
 def _label(v: Verdict) -> str:
@@ -219,6 +220,8 @@ def render_readme(verdicts: list[Verdict], required_episodes: int, plot_name: st
         status = v.status + (", verified" if v.verified else "")
         notes = "; ".join(v.reasons).replace("|", "\\|").replace("\n", " ") or "—"
         out.append(f"| `{v.path.name}` | {status} | `{policy}` | {seeds} | {d.get('insertbench_version', '?')} | {notes} |")
+    if not verdicts:
+        out.append("| (none) | | | | | |")
     return "\n".join(out) + "\n"
 
 
@@ -246,7 +249,7 @@ def render_plot(verdicts: list[Verdict], path: Path) -> None:
                    [100 * (r["ci95"][1] - r["success_rate"]) for r in rows]]
             ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=_label(v).replace("`", ""))
         ax.set_xscale("log")
-        ax.set_xlabel("total clearance (mm)")
+        ax.set_xlabel("total clearance (mm): 1 Plug 0.5, 2-5 MetalPart 0.28-0.01, 6 USB-C 0.09", fontsize=8)
         ax.set_title(title.replace("`", ""))
         ax.set_ylim(-5, 105)
         ax.grid(True, which="both", alpha=0.3)

@@ -6,12 +6,14 @@ into a results document (and file), resumable after a kill.
 
 from __future__ import annotations
 
+import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from tqdm import tqdm
 
+import insertbench
 from insertbench.harness import loading, results
 from insertbench.harness.episode import EpisodeJob
 from insertbench.harness.pool import HarnessError, WorkerPool
@@ -68,6 +70,10 @@ class EvalConfig:
             raise ValueError(f"max_steps must be >= 1 or None, got {self.max_steps}")
         if self.resume and self.out is None:
             raise ValueError("resume needs the results file (out) of the run to resume")
+        try:
+            json.dumps(self.policy_kwargs, allow_nan=False)
+        except (TypeError, ValueError):
+            raise ValueError(f"policy_kwargs must be JSON data (they are recorded), got {self.policy_kwargs!r}") from None
 
 
 def evaluate(config: EvalConfig) -> dict:
@@ -173,7 +179,7 @@ def _previous_run(out: Path | None, config: EvalConfig, expected: dict):
         diff = [k for k in now if then[k] != now[k]]
         raise HarnessError(f"cannot resume {out}: its {', '.join(diff)} differ from this run's "
                            f"(was {[then[k] for k in diff]}, now {[now[k] for k in diff]})")
-    if header.get("insertbench_version") != results.insertbench.__version__ or \
+    if header.get("insertbench_version") != insertbench.__version__ or \
             header["git"]["commit"] != results.git_state()["commit"]:
         raise HarnessError(f"cannot resume {out}: it was started with insertbench {header['insertbench_version']} "
                            f"at commit {header['git']['commit']}; the code has changed since")

@@ -2,9 +2,11 @@
 reason, marks stale, privileged and verified rows, and renders the paper's tables."""
 
 import json
+from pathlib import Path
 
 import pytest
 
+import insertbench
 from insertbench.cli import main
 from insertbench.harness import leaderboard, results
 from insertbench.harness.seeds import episode_seeds, salt_digest
@@ -47,9 +49,9 @@ def make_doc(fingerprints, policy_id="method-a", tasks=TASKS, splits=("id", "ood
 
 
 def _check(doc, fingerprints, salt=None):
-    current = {"insertbench_version": results.insertbench.__version__, "mujoco": doc["software"]["mujoco"],
+    current = {"insertbench_version": insertbench.__version__, "mujoco": doc["software"]["mujoco"],
                "tasks": fingerprints}
-    return leaderboard.check(doc, results.Path("x.json"), current, required_episodes=N, salt=salt)
+    return leaderboard.check(doc, Path("x.json"), current, required_episodes=N, salt=salt)
 
 
 def test_a_consistent_file_is_accepted(fingerprints):

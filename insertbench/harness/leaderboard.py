@@ -236,6 +236,7 @@ def render_plot(verdicts: list[Verdict], path: Path) -> None:
 
     shown = sorted((v for v in verdicts if v.status != "rejected"), key=_order)
     clearance = {t: f["clearance_mm"] for t, f in results.task_fingerprints(registered_ids()).items()}
+    tasks_note = ", ".join(f"{i}: {clearance[t]:g}" for i, t in enumerate(registered_ids(), 1))
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
     for ax, (split, title) in zip(axes, TABLE_SPLITS):
         for v in shown:
@@ -249,7 +250,7 @@ def render_plot(verdicts: list[Verdict], path: Path) -> None:
                    [100 * (r["ci95"][1] - r["success_rate"]) for r in rows]]
             ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=_label(v).replace("`", ""))
         ax.set_xscale("log")
-        ax.set_xlabel("total clearance (mm): 1 Plug 0.5, 2-5 MetalPart 0.28-0.01, 6 USB-C 0.09", fontsize=8)
+        ax.set_xlabel(f"total clearance (mm); tasks {tasks_note}", fontsize=8)
         ax.set_title(title.replace("`", ""))
         ax.set_ylim(-5, 105)
         ax.grid(True, which="both", alpha=0.3)

@@ -51,6 +51,10 @@ def git_state() -> dict:
     from a wheel), and whether it had uncommitted changes."""
     root = Path(insertbench.__file__).resolve().parents[1]
     try:
+        top = subprocess.run(["git", "-C", str(root), "rev-parse", "--show-toplevel"], capture_output=True,
+                             text=True, timeout=10, check=True).stdout.strip()
+        if Path(top).resolve() != root:  # e.g. a virtual environment inside some other project's checkout
+            return {"commit": None, "dirty": None}
         commit = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True,
                                 timeout=10, check=True).stdout.strip()
         dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],

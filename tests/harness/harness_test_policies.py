@@ -66,3 +66,22 @@ class Recorder:
     def act(self, obs):
         self.seen.append(obs)
         return obs["ee_pose"]
+
+
+class ImageChecker:
+    """Declares an RGBD crop and the goal image; returns NaN (a policy_error) unless it gets
+    exactly those keys, at the crop size, and the goal in task_info."""
+
+    observations = ("ee_pose", "rgb", "goal_rgb")
+
+    def reset(self, task_info) -> None:
+        goal = task_info.goal.get("goal_rgb")
+        self.ok = task_info.obs_mode == "pose+rgbd" and goal is not None and goal.shape == (96, 96, 3) and goal.std() > 1
+
+    def act(self, obs):
+        ok = self.ok and set(obs) == set(self.observations) and obs["rgb"].shape == (96, 96, 3)
+        return obs["ee_pose"] if ok else np.full(9, np.nan)
+
+
+def image_checker(checkpoint=None) -> ImageChecker:
+    return ImageChecker()

@@ -56,6 +56,19 @@ def test_workers_run_torch_on_one_thread():
     assert e["failure_class"] == "timeout" and e["steps"] == 3, e  # NaN (policy_error) with more threads
 
 
+def test_a_policy_declaring_images_gets_its_crops_and_the_goal():
+    try:
+        doc = evaluate(EvalConfig(policy="harness_test_policies:image_checker", tasks=TASKS[1:2], splits=("id",),
+                                  episodes=1, workers=1, max_steps=2, progress=False))
+    except HarnessError as exc:
+        if "GL" in str(exc) or "gl" in str(exc):
+            pytest.skip(f"offscreen rendering unavailable in the worker ({str(exc).splitlines()[-1]})")
+        raise
+    (e,) = doc["episodes"]
+    assert doc["policy"]["obs_mode"] == "pose+rgbd"
+    assert e["failure_class"] == "timeout" and e["steps"] == 2, e  # NaN (policy_error) if anything was missing
+
+
 def test_a_policy_that_cannot_load_stops_the_run_with_its_error():
     with pytest.raises(HarnessError, match="(?s)failed to load.*no attribute"):
         evaluate(EvalConfig(policy="harness_test_policies:not_there", tasks=TASKS[:1], splits=("id",), episodes=1,

@@ -156,11 +156,19 @@ def _task_label(env_id: str) -> str:
     return name.replace("MetalPart-", "MetalPart ").replace("mm", " mm").replace("USBC", "USB-C")
 
 
-def _label(v: Verdict) -> str:
-    policy = v.doc["policy"]
-    marks = (PRIVILEGED_MARK if policy["privileged"] else "") + (VERIFIED_MARK if v.verified else "")
-    label = f"`{policy['id']}`{' ' + marks if marks else ''}"
-    return label + (" (stale)" if v.status == "stale" else "")
+def _labels(shown: list[Verdict]) -> dict[Path, str]:
+    """Row label per file: the policy id with its marks, and the file's name where two
+    files share a policy id."""
+    ids = [v.doc["policy"]["id"] for v in shown]
+    out = {}
+    for v in shown:
+        policy = v.doc["policy"]
+        marks = (PRIVILEGED_MARK if policy["privileged"] else "") + (VERIFIED_MARK if v.verified else "")
+        label = f"`{policy['id']}`{' ' + marks if marks else ''}"
+        if ids.count(policy["id"]) > 1:
+            label += f" ({v.path.stem})"
+        out[v.path] = label + (" (stale)" if v.status == "stale" else "")
+    return out
 
 
 def _cells(v: Verdict) -> dict:
@@ -170,6 +178,7 @@ def _cells(v: Verdict) -> dict:
 def table(shown: list[Verdict], split: str) -> str:
     """The paper's table for one split: success % [95 % CI] per task, and the average."""
     tasks = list(registered_ids())
+    labels = _labels(shown)
     lines = ["| Method | " + " | ".join(f"{i} {_task_label(t)}" for i, t in enumerate(tasks, 1)) + " | Average |",
              "|---|" + "---|" * (len(tasks) + 1)]
     for v in shown:
@@ -183,7 +192,7 @@ def table(shown: list[Verdict], split: str) -> str:
             row.append(_fmt(k / n, wilson_interval(k, n)))
         else:
             row.append("—")
-        lines.append(f"| {_label(v)} | " + " | ".join(row) + " |")
+        lines.append(f"| {labels[v.path]} | " + " | ".join(row) + " |")
     if not shown:
         lines.append("| (no results yet) |" + " — |" * (len(tasks) + 1))
     return "\n".join(lines)
@@ -236,6 +245,7 @@ def render_plot(verdicts: list[Verdict], path: Path) -> None:
 
     shown = sorted((v for v in verdicts if v.status != "rejected"), key=_order)
     clearance = {t: f["clearance_mm"] for t, f in results.task_fingerprints(registered_ids()).items()}
+    labels = _labels(shown)
     tasks_note = ", ".join(f"{i}: {clearance[t]:g}" for i, t in enumerate(registered_ids(), 1))
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
     for ax, (split, title) in zip(axes, TABLE_SPLITS):
@@ -248,7 +258,7 @@ def render_plot(verdicts: list[Verdict], path: Path) -> None:
             y = [100 * r["success_rate"] for r in rows]
             err = [[100 * (r["success_rate"] - r["ci95"][0]) for r in rows],
                    [100 * (r["ci95"][1] - r["success_rate"]) for r in rows]]
-            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=_label(v).replace("`", ""))
+            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=labels[v.path].replace("`", ""))
         ax.set_xscale("log")
         ax.set_xlabel(f"total clearance (mm); tasks {tasks_note}", fontsize=8)
         ax.set_title(title.replace("`", ""))

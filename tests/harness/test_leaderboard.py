@@ -126,7 +126,8 @@ def test_the_leaderboard_renders_the_papers_tables_and_the_plot(fingerprints, tm
     folder = tmp_path / "results"
     folder.mkdir()
     docs = {"expert.json": make_doc(fingerprints, "scripted", privileged=True),
-            "partial.json": make_doc(fingerprints, "method-b", tasks=TASKS[:2], splits=("id",), successes=3)}
+            "partial.json": make_doc(fingerprints, "method-b", tasks=TASKS[:2], splits=("id",), successes=3),
+            "again.json": make_doc(fingerprints, "method-b", tasks=TASKS[:1], splits=("id",), successes=0)}
     bad = make_doc(fingerprints, "cheater")
     _foreign_seed(bad)
     docs["cheater.json"] = bad
@@ -136,15 +137,17 @@ def test_the_leaderboard_renders_the_papers_tables_and_the_plot(fingerprints, tm
 
     report = leaderboard.build(folder, tmp_path / "board", required_episodes=N)
     status = {v.path.name: v.status for v in report.verdicts}
-    assert status == {"expert.json": "ok", "partial.json": "ok", "cheater.json": "rejected", "broken.json": "rejected"}
+    assert status == {"expert.json": "ok", "partial.json": "ok", "again.json": "ok", "cheater.json": "rejected",
+                      "broken.json": "rejected"}
     text = report.readme.read_text()
     id_table = text[text.index("## In distribution"):text.index("## Out of distribution")]
     ood_table = text[text.index("## Out of distribution"):text.index("![")]
     # 5/5: 100 % with the Wilson interval [57, 100]; 3/5: 60 [23, 88]; the average pools the six
     # tasks (30/30: [89, 100]).
     assert "| `scripted` † | " + " | ".join(["100 [57, 100]"] * 6) + " | 100 [89, 100] |" in id_table
-    assert "| `method-b` | 60 [23, 88] | 60 [23, 88] | — | — | — | — | — |" in id_table
-    assert "| `method-b` | — | — | — | — | — | — | — |" in ood_table
+    assert "| `method-b` (partial) | 60 [23, 88] | 60 [23, 88] | — | — | — | — | — |" in id_table
+    assert "| `method-b` (partial) | — | — | — | — | — | — | — |" in ood_table
+    assert "| `method-b` (again) | 0 [0, 43] | — |" in id_table  # two files of one policy: told apart
     assert "cheater" not in id_table and "foreign seeds" in text and "not readable as JSON" in text
     assert id_table.index("scripted") < id_table.index("method-b")  # best first
     assert report.plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and report.plot.stat().st_size > 10_000

@@ -55,7 +55,8 @@ def main() -> None:
             full_min = FULL_PROTOCOL_EPISODES / rate
             succ = sum(e["success"] for e in doc["episodes"])
             print(f"{policy:12s} {w:7d} {n:8d} {wall:7.1f} {rate:7.1f} {rate / base:7.2f}x {mean_ep:9.2f} "
-                  f"{cpu:8.2f} {succ:>4d}/{n:<3d} {load0:8.2f}/{os.getloadavg()[0]:<8.2f}  {full_min:.0f} min at {w} workers")
+                  f"{cpu:8.2f} {succ:>4d}/{n:<3d} {load0:8.2f}/{os.getloadavg()[0]:<8.2f}  "
+                  f"{full_min:.0f} min at {w} workers")
 
 
 def _cpu_s() -> float:

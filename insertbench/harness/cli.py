@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 
 from insertbench.harness.runner import DEFAULT_STEP_TIMEOUT_S, EvalConfig, default_workers
 from insertbench.harness.seeds import SALT_ENV, SEED_MODES
@@ -18,7 +17,7 @@ def add_parsers(sub) -> None:
                     help="entry-point name (group insertbench.policies: scripted, blind-push, random, ...) "
                          "or import path package.module:factory (default: scripted, the privileged expert)")
     ev.add_argument("--checkpoint", default=None, help="file or directory passed to the policy factory (hashed)")
-    ev.add_argument("--policy-kwargs", default="{}", type=json.loads, metavar="JSON",
+    ev.add_argument("--policy-kwargs", default="{}", type=_json, metavar="JSON",
                     help="keyword arguments for the policy factory, as a JSON object")
     ev.add_argument("--tasks", default="all", help="'all' or comma-separated ids (short ids work)")
     ev.add_argument("--splits", default="id,ood", help="comma-separated subset of train,id,ood (default id,ood)")
@@ -43,6 +42,13 @@ def add_parsers(sub) -> None:
     lb.add_argument("--episodes", type=int, default=None,
                     help="episodes required per task and split (default: the protocol's 100)")
     lb.set_defaults(func=cmd_leaderboard)
+
+
+def _json(text: str):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise argparse.ArgumentTypeError(f"not JSON ({exc}): {text!r}") from None
 
 
 def cmd_eval(args) -> int:

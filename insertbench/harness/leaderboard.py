@@ -78,7 +78,8 @@ def check(doc: dict, path: Path, current: dict, required_episodes: int = LEADERB
     if settings["max_steps"] is not None:
         return v.reject(f"episodes were cut at max_steps={settings['max_steps']}: not the benchmark protocol")
     if settings["episodes"] != required_episodes:
-        return v.reject(f"{settings['episodes']} episodes per task and split; the leaderboard needs {required_episodes}")
+        return v.reject(f"{settings['episodes']} episodes per task and split; "
+                        f"the leaderboard needs {required_episodes}")
     cells = {(t, s): [] for t in settings["tasks"] for s in settings["splits"]}
     for e in doc["episodes"]:
         if (e["env_id"], e["split"]) not in cells:
@@ -228,7 +229,8 @@ def render_readme(verdicts: list[Verdict], required_episodes: int, plot_name: st
         seeds = d.get("seeds", {}).get("mode", "?") if isinstance(d.get("seeds"), dict) else "?"
         status = v.status + (", verified" if v.verified else "")
         notes = "; ".join(v.reasons).replace("|", "\\|").replace("\n", " ") or "—"
-        out.append(f"| `{v.path.name}` | {status} | `{policy}` | {seeds} | {d.get('insertbench_version', '?')} | {notes} |")
+        version = d.get("insertbench_version", "?")
+        out.append(f"| `{v.path.name}` | {status} | `{policy}` | {seeds} | {version} | {notes} |")
     if not verdicts:
         out.append("| (none) | | | | | |")
     return "\n".join(out) + "\n"

@@ -16,7 +16,6 @@ import json
 import os
 import platform
 import subprocess
-import sys
 from importlib import resources
 from pathlib import Path
 

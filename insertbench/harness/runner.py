@@ -73,7 +73,8 @@ class EvalConfig:
         try:
             json.dumps(self.policy_kwargs, allow_nan=False)
         except (TypeError, ValueError):
-            raise ValueError(f"policy_kwargs must be JSON data (they are recorded), got {self.policy_kwargs!r}") from None
+            raise ValueError(f"policy_kwargs must be JSON data (they are recorded), "
+                             f"got {self.policy_kwargs!r}") from None
 
 
 def evaluate(config: EvalConfig) -> dict:
@@ -83,7 +84,8 @@ def evaluate(config: EvalConfig) -> dict:
     salt = salt_from_environment() if config.seeds == "salted" else None
     expected = {
         "policy": {"id": ref.policy_id, "target": ref.target, "source": ref.source, "checkpoint": config.checkpoint,
-                   "checkpoint_sha256": loading.checkpoint_hash(config.checkpoint), "kwargs": dict(config.policy_kwargs)},
+                   "checkpoint_sha256": loading.checkpoint_hash(config.checkpoint),
+                   "kwargs": dict(config.policy_kwargs)},
         "seeds": {"mode": config.seeds, "salt_sha256": salt_digest(salt) if salt else None},
         "settings": {"tasks": list(config.tasks), "splits": list(config.splits), "episodes": config.episodes,
                      "workers": config.workers, "step_timeout_s": float(config.step_timeout_s),

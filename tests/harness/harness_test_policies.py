@@ -76,7 +76,8 @@ class ImageChecker:
 
     def reset(self, task_info) -> None:
         goal = task_info.goal.get("goal_rgb")
-        self.ok = task_info.obs_mode == "pose+rgbd" and goal is not None and goal.shape == (96, 96, 3) and goal.std() > 1
+        self.ok = (task_info.obs_mode == "pose+rgbd" and goal is not None and goal.shape == (96, 96, 3)
+                   and goal.std() > 1)
 
     def act(self, obs):
         ok = self.ok and set(obs) == set(self.observations) and obs["rgb"].shape == (96, 96, 3)

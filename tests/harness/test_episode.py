@@ -49,8 +49,9 @@ def test_policy_mistakes_end_the_episode_as_policy_error(env, mode, message):
     assert rec["final_depth_mm"] is not None  # the state at the mistake is recorded
 
 
-@pytest.mark.parametrize("action,match", [(None, "returned None"), ([1, 2], "shape"), (np.full(9, np.inf), "NaN or inf"),
-                                          (np.zeros(9), "not a pose"), ("abc", "not numeric")])
+@pytest.mark.parametrize("action,match", [(None, "returned None"), ([1, 2], "shape"),
+                                          (np.full(9, np.inf), "NaN or inf"), (np.zeros(9), "not a pose"),
+                                          ("abc", "not numeric")])
 def test_bad_actions_are_described(action, match):
     with pytest.raises(PolicyError, match=match):
         check_action(action, (9,))

@@ -39,7 +39,8 @@ def make_doc(fingerprints, policy_id="method-a", tasks=TASKS, splits=("id", "ood
             for i in range(N):
                 ok = i < successes
                 sd = episode_seeds(s, i, salt)
-                episodes.append({"env_id": t, "split": s, "index": i, "seed": sd.env_seed, "policy_seed": sd.policy_seed,
+                episodes.append({"env_id": t, "split": s, "index": i, "seed": sd.env_seed,
+                                 "policy_seed": sd.policy_seed,
                                  "success": ok, "failure_class": None if ok else "jam", "failure_message": None,
                                  "steps": 300, "sim_time_s": 10.0, "success_time_s": 10.0 if ok else None,
                                  "final_depth_mm": 14.5 if ok else 3.0, "lateral_error_mm": 0.01,
@@ -104,7 +105,8 @@ def test_files_for_other_task_geometry_or_versions_are_stale(fingerprints):
     doc["tasks"]["InsertBench/USBC-v0"]["asset_hash"] = "0" * 16
     doc["tasks"]["InsertBench/Plug-v0"]["spec_hash"] = "0" * 16
     v = _check(doc, fingerprints)
-    assert v.status == "stale" and "USBC-v0: asset hash changed" in v.reasons[0] and "Plug-v0: spec hash" in v.reasons[0]
+    assert v.status == "stale"
+    assert "USBC-v0: asset hash changed" in v.reasons[0] and "Plug-v0: spec hash" in v.reasons[0]
     doc = make_doc(fingerprints)
     doc["insertbench_version"] = "0.0.1"
     assert "insertbench 0.0.1" in _check(doc, fingerprints).reasons[0]

@@ -63,7 +63,8 @@ def _episode(task, split, index, success=True):
 def _header(tasks, splits):
     policy = {"id": "p", "target": "m:f", "source": "import path", "privileged": False, "observations": [],
               "obs_mode": "pose", "checkpoint": None, "checkpoint_sha256": None, "kwargs": {}}
-    settings = {"tasks": tasks, "splits": splits, "episodes": 2, "workers": 1, "step_timeout_s": 30.0, "max_steps": None}
+    settings = {"tasks": tasks, "splits": splits, "episodes": 2, "workers": 1, "step_timeout_s": 30.0,
+                "max_steps": None}
     fp = {t: {"spec_hash": "0" * 16, "asset_hash": "1" * 16, "clearance_mm": 0.1, "pose_noise": "none",
               "control_hz": 30.0} for t in tasks}
     return results.build_header(policy=policy, seeds={"mode": "public", "salt_sha256": None}, settings=settings,
@@ -91,7 +92,8 @@ def test_final_document_is_in_canonical_order_whatever_the_completion_order(tmp_
     (lambda d: d["seeds"].update(mode="secret"), "seeds/mode"),
 ])
 def test_schema_violations_say_where(edit, where):
-    doc = results.finalise(_header(["T/A-v0"], ["id"]), [_episode("T/A-v0", "id", 0), _episode("T/A-v0", "id", 1, False)])
+    episodes = [_episode("T/A-v0", "id", 0), _episode("T/A-v0", "id", 1, success=False)]
+    doc = results.finalise(_header(["T/A-v0"], ["id"]), episodes)
     edit(doc)
     with pytest.raises(results.ResultsInvalid, match=where):
         results.validate(doc)

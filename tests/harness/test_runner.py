@@ -35,7 +35,8 @@ def test_bad_policies_fail_their_episodes_and_the_run_goes_on(tmp_path):
     assert sorted(by_task) == sorted(PLAN) and all(len(es) == 1 for es in by_task.values())  # nothing lost
     expected = {"raise": "act() raised RuntimeError: deliberate failure", "nan": "NaN or inf",
                 "hang": "act() exceeded the step timeout of 1 s at step 2; the worker was killed",
-                "shape": "shape (7,), expected (9,)", "exit": "worker process died (exit code 7) during act() at step 2"}
+                "shape": "shape (7,), expected (9,)",
+                "exit": "worker process died (exit code 7) during act() at step 2"}
     for task, mode in PLAN.items():
         for e in by_task[task]:
             if mode == "ok":  # ran to the harness's step limit
@@ -50,7 +51,8 @@ def test_bad_policies_fail_their_episodes_and_the_run_goes_on(tmp_path):
 
 def test_workers_run_torch_on_one_thread():
     pytest.importorskip("torch")
-    doc = evaluate(EvalConfig(policy="harness_test_policies:misbehaving", policy_kwargs={"plan": {}, "check_torch": True},
+    doc = evaluate(EvalConfig(policy="harness_test_policies:misbehaving",
+                              policy_kwargs={"plan": {}, "check_torch": True},
                               tasks=TASKS[1:2], splits=("id",), episodes=1, workers=1, max_steps=3, progress=False))
     (e,) = doc["episodes"]
     assert e["failure_class"] == "timeout" and e["steps"] == 3, e  # NaN (policy_error) with more threads
@@ -93,8 +95,9 @@ def test_resume_after_sigkill_equals_an_uninterrupted_run(tmp_path):
 
     out = tmp_path / "killed.json"
     log = results.log_path(out)
-    cmd = [sys.executable, "-m", "insertbench.cli", "eval", "--policy", args["policy"], "--tasks", ",".join(args["tasks"]),
-           "--splits", "id", "--episodes", "4", "--workers", "2", "--max-steps", "40", "--out", str(out), "--quiet"]
+    cmd = [sys.executable, "-m", "insertbench.cli", "eval", "--policy", args["policy"],
+           "--tasks", ",".join(args["tasks"]), "--splits", "id", "--episodes", "4", "--workers", "2",
+           "--max-steps", "40", "--out", str(out), "--quiet"]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             env=dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(Path(__file__).parent)])))
     deadline = time.monotonic() + 120

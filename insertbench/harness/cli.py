@@ -67,15 +67,26 @@ def cmd_eval(args) -> int:
                             progress=not args.quiet)
         config.validate()
         doc = evaluate(config)
-    except (ValueError, PolicyNotFound, FileNotFoundError, HarnessError) as exc:
+    except (ValueError, PolicyNotFound, FileNotFoundError) as exc:
         raise SystemExit(f"insertbench eval: {exc}") from None
+    except HarnessError as exc:
+        raise SystemExit(f"insertbench eval: {exc}{_kept(args)}") from None
     except KeyboardInterrupt:
-        resume = f"; the finished episodes are kept: continue with --resume --out {args.out}" if args.out else ""
-        raise SystemExit(f"insertbench eval: interrupted{resume}") from None
+        raise SystemExit(f"insertbench eval: interrupted{_kept(args)}") from None
     print(format_table(doc))
     if args.out:
         print(f"results: {args.out}")
     return 0
+
+
+def _kept(args) -> str:
+    from pathlib import Path
+
+    from insertbench.harness.results import log_path
+
+    if not args.out or not log_path(Path(args.out)).exists():
+        return ""
+    return f"\nthe finished episodes are kept in {log_path(Path(args.out))}: continue with the same command and --resume"
 
 
 def format_table(doc: dict) -> str:

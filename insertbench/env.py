@@ -300,6 +300,13 @@ class InsertionEnv(gym.Env):
         reward = self._reward(state, ep.is_success)
         return self._observation(state), reward, terminated, truncated, self._info(state)
 
+    def failure_class_now(self) -> str:
+        """What the episode would fail as if it ended now (for an episode a policy ends early)."""
+        if self._episode is None:
+            raise RuntimeError("call reset() before failure_class_now()")
+        state = self._true_state()
+        return self._failure_class(state, state["grasp_offset_m"] > self.task_spec.drop_offset_mm * 1e-3)
+
     # -------------------------------------------------------------- internals
     def _T_ee_source(self) -> np.ndarray:
         d, ids = self.data, self.ids

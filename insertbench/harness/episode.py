@@ -16,7 +16,7 @@ import numpy as np
 
 from insertbench import se3
 from insertbench.env import FAILURE_CLASSES as ENV_FAILURE_CLASSES
-from insertbench.harness.protocol import GOAL_KEYS, PRIVILEGED_INFO_KEY, TaskInfo
+from insertbench.harness.protocol import GOAL_KEYS, PRIVILEGED_INFO_KEY, TaskInfo, has_finished
 
 FAILURE_CLASSES = ENV_FAILURE_CLASSES + ("policy_error",)
 TIMING_FIELDS = ("wall_s", "policy_s")  # wall-clock measurements: differ between identical runs
@@ -156,6 +156,9 @@ def run_episode(env, policy, job: EpisodeJob, observations: tuple[str, ...], pri
             if terminated or truncated:
                 return done(success=bool(info["is_success"]), failure_class=info["failure_class"],
                             failure_message=None, success_time_s=info["success_time_s"])
+            if call("finished", has_finished, policy):
+                return done(success=False, failure_class=base.failure_class_now(), success_time_s=None,
+                            failure_message=f"ended by the policy at {progress.sim_time_s:.2f} s")
             if max_steps is not None and progress.steps >= max_steps:
                 return done(success=False, failure_class="timeout", success_time_s=None,
                             failure_message=f"stopped by the harness at max_steps={max_steps}")

@@ -12,7 +12,12 @@ A policy is any object with
   gives the same result whichever worker runs it, and a resumed run equals an
   uninterrupted one);
 - ``act(obs) -> action``: the env action, a (9,) target pose T_b^e of the tool-centre
-  point (position m + R6D).
+  point (position m + R6D);
+- ``finished()`` (optional): True when the policy has nothing more to try (a blind push
+  that has come to rest, say). The harness then ends the episode after that step, as a
+  failure classified from the state it ended in (``jam``, ``miss``, ``timeout``, ...);
+  an episode the policy ends early can never count as a success it would have had later,
+  so the option only saves the time of waiting for the time limit.
 
 The simulation waits while ``reset`` and ``act`` compute: an episode is a sequence of
 ``act``/``env.step`` calls, so a slow policy costs wall-clock time, not task time (the
@@ -76,6 +81,12 @@ def obs_mode_for(observations) -> str:
 
 def is_privileged(policy) -> bool:
     return bool(getattr(policy, "privileged", False))
+
+
+def has_finished(policy) -> bool:
+    """The policy's optional ``finished()`` (False for a policy without one)."""
+    finished = getattr(policy, "finished", None)
+    return bool(finished()) if callable(finished) else False
 
 
 def check_policy(policy) -> tuple[str, ...]:

@@ -5,9 +5,15 @@ name           privileged  what it does
 =============  ==========  ==================================================================
 ``scripted``   yes         insertbench.expert.ScriptedExpert on the true poses in ``info``
 ``blind-push`` no          insertbench.expert.BlindPush on the observed ``ee_pose``: push
-                           straight down from the start, never looking at the target
-``random``     no          a bounded random walk of the commanded pose around the start
+                           straight down from the start, never looking at the target;
+                           finished once the hand has come to rest (``rest_s``)
+``random``     no          a bounded random walk of the commanded pose around the start,
+                           for ``duration_s`` of simulated time
 =============  ==========  ==================================================================
+
+Both baselines end their episodes (``finished()``, insertbench.harness.protocol) when they
+have nothing left to try, instead of waiting out the 30 s time limit: a blind push at rest
+stays at rest, so the result is the same and the run is several times faster.
 """
 
 from __future__ import annotations
@@ -44,15 +50,26 @@ class BlindPushPolicy:
     observations = ("ee_pose",)
     privileged = False
 
-    def __init__(self, speed_mm_s: float = 10.0):
-        self.speed_mm_s = speed_mm_s
+    def __init__(self, speed_mm_s: float = 10.0, rest_s: float = 1.5, rest_mm: float = 2.0):
+        # At rest = moved less than rest_mm in rest_s: well below the push speed, and well above
+        # the wander of the reported ee_pose (repeatability, about 0.3 mm).
+        self.speed_mm_s, self.rest_s, self.rest_mm = speed_mm_s, rest_s, rest_mm
         self._push: BlindPush | None = None
 
     def reset(self, task_info: TaskInfo) -> None:
         self._push = BlindPush(task_info.control_hz, speed_mm_s=self.speed_mm_s)
+        self._rest_steps = max(1, int(round(self.rest_s * task_info.control_hz)))
+        self._heights: list[float] = []
 
     def act(self, obs: dict) -> np.ndarray:
-        return self._push.act({"T_base_ee": se3.pose9_to_pose(obs["ee_pose"])})
+        T_b_e = se3.pose9_to_pose(obs["ee_pose"])
+        self._heights.append(float(T_b_e[2, 3]))
+        return self._push.act({"T_base_ee": T_b_e})
+
+    def finished(self) -> bool:
+        """The hand has moved less than ``rest_mm`` over the last ``rest_s``: blocked."""
+        recent = self._heights[-self._rest_steps - 1:]
+        return len(recent) > self._rest_steps and (max(recent) - min(recent)) * 1e3 < self.rest_mm
 
 
 @dataclass(frozen=True)
@@ -63,6 +80,7 @@ class RandomWalkConfig:
     down_mm: float = 70.0  # ... this far below the start (enough to reach the fixture) ...
     up_mm: float = 10.0  # ... this far above ...
     tilt_deg: float = 10.0  # ... and this rotation from the start orientation
+    duration_s: float = 10.0  # simulated time it walks before it is finished
 
 
 class RandomWalkPolicy:
@@ -82,9 +100,14 @@ class RandomWalkPolicy:
         self._rng = np.random.default_rng(task_info.seed)
         self._start = None
         self._offset_p, self._offset_r = np.zeros(3), np.zeros(3)
+        self._steps_left = int(round(self.config.duration_s * task_info.control_hz))
+
+    def finished(self) -> bool:
+        return self._steps_left <= 0
 
     def act(self, obs: dict) -> np.ndarray:
         cfg = self.config
+        self._steps_left -= 1
         if self._start is None:
             self._start = se3.pose9_to_pose(obs["ee_pose"])
         self._offset_p = np.clip(self._offset_p + self._rng.normal(0.0, cfg.step_mm * 1e-3, 3),

@@ -27,7 +27,7 @@ from insertbench.harness.episode import Progress, Watch
 # Shared slots (a multiprocessing RawArray of doubles).
 DEADLINE, PHASE, STEPS, SIM_TIME, DEPTH, LATERAL, PENETRATION, VALID, PROJECTED = range(9)
 N_SHARED = 9
-PHASES = ("idle", "load", "reset", "act")
+PHASES = ("idle", "load", "reset", "act", "finished")
 SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 
 

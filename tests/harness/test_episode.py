@@ -60,3 +60,30 @@ def test_bad_actions_are_described(action, match):
 def test_a_good_action_passes_unchanged():
     a = np.array([0.3, 0.0, 0.1, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0])
     np.testing.assert_array_equal(check_action(a.tolist(), (9,)), a)
+
+
+class _FinishesAfter:
+    """Holds the first observed ee pose and says it is finished after ``n`` actions."""
+
+    observations = ("ee_pose",)
+
+    def __init__(self, n):
+        self.n = n
+
+    def reset(self, task_info):
+        self.count = 0
+
+    def act(self, obs):
+        self.count += 1
+        return obs["ee_pose"]
+
+    def finished(self):
+        return self.count >= self.n
+
+
+def test_a_policy_can_end_its_episode_as_a_classified_failure(env):
+    rec = run_episode(env, _FinishesAfter(4), JOB, ("ee_pose",), privileged=False, max_steps=50)
+    assert rec["steps"] == 4 and not rec["success"]
+    # Held at the start, far above the fixture: neither in the hole nor over it.
+    assert rec["failure_class"] in ("miss", "timeout") and rec["failure_class"] == env.unwrapped.failure_class_now()
+    assert rec["failure_message"] == f"ended by the policy at {rec['sim_time_s']:.2f} s"

@@ -1,4 +1,4 @@
-"""The random reference policy: seeded from task_info alone, bounded, observations only."""
+"""The reference policies: random seeded from task_info alone and bounded, blind push finished at rest."""
 
 import numpy as np
 import pytest
@@ -38,3 +38,16 @@ def test_random_walk_stays_in_its_box_around_the_start():
 def test_reference_policies_take_no_checkpoint(factory, tmp_path):
     with pytest.raises(ValueError, match="no checkpoint"):
         factory(str(tmp_path / "x.pt"))
+
+
+def test_blind_push_is_finished_once_the_hand_rests_and_not_while_it_descends():
+    policy = blind_push(rest_s=1.0, rest_mm=2.0)
+    policy.reset(TaskInfo("x", "id", 30.0, "pose", None, seed=0))
+    pose = np.array([0.3, 0.0, 0.10, 1.0, 0.0, 0.0, 0.0, -1.0, 0.0])
+    for _ in range(60):  # descending at 10 mm/s: never at rest
+        policy.act({"ee_pose": pose})
+        pose = pose - np.array([0, 0, 1e-2 / 30, 0, 0, 0, 0, 0, 0])
+        assert not policy.finished()
+    for k in range(31):  # blocked, with 0.3 mm of reading noise
+        policy.act({"ee_pose": pose + np.array([0, 0, 3e-4 * (-1) ** k, 0, 0, 0, 0, 0, 0])})
+    assert policy.finished()

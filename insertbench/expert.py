@@ -48,7 +48,7 @@ class ExpertConfig:
     max_lead_mm: float = 1.5
     lateral_tolerance_mm: float = 0.02
     tilt_tolerance_deg: float = 0.03
-    align_timeout_s: float = 3.0  # descend anyway after this long hovering
+    align_timeout_s: float = 1.0  # descend anyway after this long hovering (the servo rarely settles within tolerance)
     integral_gain: float = 0.3  # fraction of the current error added to the offset per step
     contact_gain: float = 0.1  # the same for the hand's error while in contact
     max_offset_mm: float = 3.0

@@ -19,6 +19,12 @@ in-hand slip is followed):
    beside the chamfer) is lifted back to the hover and re-aligned (``retract``); a part
    jammed inside the bore is backed off by ``backoff_mm`` and pushed again (``backoff``).
 
+``phase`` names the phase that chose the last action (one of ``PHASES``; the search phases
+are ``SEARCH_PHASES``) and ``retries`` counts the searches begun, so recorded demonstrations
+show where the expert searched. ``ExpertConfig.via_point_mm`` routes the approach through a
+point first, and ``speed_scale`` scales every commanded speed (insertbench.demos.human_like
+varies both to make demonstrations human-like).
+
 A slowly integrating correction cancels the arm's execution error (servo sag and lag: the
 joints trail a moving target by damping / kp, 0.08-0.17 s; repeatability error): in free
 space the command is offset by the integral of the part's pose error; in contact, where
@@ -34,6 +40,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from insertbench import se3
+
+PHASES = ("approach", "align", "descend", "retract", "backoff")
+SEARCH_PHASES = ("retract", "backoff")
 
 
 @dataclass(frozen=True)
@@ -57,6 +66,7 @@ class ExpertConfig:
     entered_mm: float = 1.0  # stalled shallower than this: retract and re-align; deeper: back off
     backoff_mm: float = 0.5
     max_retries: int = 6
+    via_point_mm: tuple[float, float, float] | None = None  # approach through this point (target frame) first
 
 
 class ScriptedExpert:
@@ -79,7 +89,9 @@ class ScriptedExpert:
         self._best_depth = -np.inf  # deepest depth so far in this descent ...
         self._since_progress = 0.0  # ... and how long ago it was last improved on
         self._backoff_left = 0.0
-        self.retries = 0
+        self.retries = 0  # searches begun (retracts and back-offs)
+        self.speed_scale = 1.0  # multiplies every commanded speed; may change between steps
+        self._via = None if self.config.via_point_mm is None else np.asarray(self.config.via_point_mm) * 1e-3
 
     def act(self, info: dict) -> np.ndarray:
         cfg = self.config
@@ -96,11 +108,15 @@ class ScriptedExpert:
         hover = se3.make_pose(np.eye(3), (0.0, 0.0, cfg.hover_mm * 1e-3))
         seat_z = -info["insertion_depth_goal_mm"] * 1e-3 - cfg.push_mm * 1e-3
 
+        scale = self.speed_scale
         if self.phase == "approach":
-            self._T_t_s_cmd = _step_towards(self._T_t_s_cmd, hover, cfg.approach_speed_mm_s * 1e-3 * self.dt,
-                                            np.deg2rad(cfg.turn_speed_deg_s) * self.dt)
-            if np.allclose(self._T_t_s_cmd, hover, atol=1e-12):
-                self.phase = "align"
+            goal = hover if self._via is None else se3.make_pose(np.eye(3), self._via)
+            self._T_t_s_cmd = _step_towards(self._T_t_s_cmd, goal, scale * cfg.approach_speed_mm_s * 1e-3 * self.dt,
+                                            scale * np.deg2rad(cfg.turn_speed_deg_s) * self.dt)
+            if np.allclose(self._T_t_s_cmd, goal, atol=1e-12):
+                if self._via is None:
+                    self.phase = "align"
+                self._via = None  # via point passed: on to the hover
         elif self.phase == "align":
             self._hover_time += self.dt
             lateral_ok = np.linalg.norm(T_t_s[:2, 3]) < cfg.lateral_tolerance_mm * 1e-3
@@ -108,10 +124,10 @@ class ScriptedExpert:
             if (lateral_ok and tilt_ok) or self._hover_time > cfg.align_timeout_s:
                 self.phase = "descend"
         elif self.phase == "retract":  # back up to the hover, then align again
-            self._T_t_s_cmd = _step_towards(self._T_t_s_cmd, hover, cfg.descend_speed_mm_s * 1e-3 * self.dt, 1.0)
+            self._T_t_s_cmd = _step_towards(self._T_t_s_cmd, hover, scale * cfg.descend_speed_mm_s * 1e-3 * self.dt, 1.0)
             if np.allclose(self._T_t_s_cmd, hover, atol=1e-12):
                 self.phase, self._hover_time = "align", 0.0
-        else:  # descend (with back-offs)
+        else:  # descend, or back off a little and push again
             depth = info["insertion_depth_mm"]
             if depth > self._best_depth + cfg.stall_progress_mm:
                 self._best_depth, self._since_progress = depth, 0.0
@@ -126,10 +142,11 @@ class ScriptedExpert:
                     self._backoff_left = 0.3
             if self._backoff_left > 0:  # lift a little, then push again
                 self._backoff_left -= self.dt
+                self.phase = "backoff" if self._backoff_left > 0 else "descend"
                 z = T_t_s[2, 3] + cfg.backoff_mm * 1e-3
             else:
                 slow = T_t_s[2, 3] < cfg.slow_zone_mm * 1e-3
-                speed = (cfg.contact_speed_mm_s if slow else cfg.descend_speed_mm_s) * 1e-3
+                speed = scale * (cfg.contact_speed_mm_s if slow else cfg.descend_speed_mm_s) * 1e-3
                 z = max(self._T_t_s_cmd[2, 3] - speed * self.dt, seat_z, T_t_s[2, 3] - cfg.max_lead_mm * 1e-3)
             self._T_t_s_cmd = se3.make_pose(np.eye(3), (0.0, 0.0, z))
 

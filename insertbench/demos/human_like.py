@@ -1,0 +1,211 @@
+"""Human-like variability around the privileged scripted expert, seeded per demonstration.
+
+A teleoperating human does not repeat one path at one speed. ``HumanLikeExpert`` wraps
+``insertbench.expert.ScriptedExpert`` and, from a generator seeded with the demo's seed,
+varies what a human varies (docs/demos.md gives the default ranges):
+
+- **approach path**: the approach passes through a via point off the straight line from
+  the start to the hover pose (``ExpertConfig.via_point_mm``);
+- **speeds**: per demo, the approach, descent and contact speeds are scaled; within the
+  demo the speed ramps up at the start and wobbles slowly (``ScriptedExpert.speed_scale``);
+- **pauses**: on the approach the hand stops now and then (the last command is held), and
+  it may hesitate once above the hole before going in;
+- **tremor**: a small band-limited wobble of the commanded position, fading out as the
+  part comes down to the hover pose above the hole;
+- **misjudged entry**: in some demos the operator aims beside the hole (by more than the
+  chamfer), lands on the fixture's face, and the expert's search (lift back to the hover,
+  re-align) corrects it. The expert is shown the hole where the operator believes it is
+  until its first search begins; the belief then returns to the truth over ``correct_s``.
+
+Everything random is drawn from ``numpy.random.default_rng([seed, STREAM])``, so a seed
+gives the same demonstration bit for bit (the env's own draws come from the same seed
+through ``env.reset(seed=...)``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from insertbench import se3
+from insertbench.expert import ExpertConfig, ScriptedExpert
+from insertbench.tasks import TaskSpec
+
+STREAM = 0x48554D  # "HUM": keeps these draws apart from any other use of the seed
+
+
+@dataclass(frozen=True)
+class HumanLikeConfig:
+    """Ranges of the per-demo draws; a (lo, hi) pair is drawn uniformly."""
+
+    approach_speed_factor: tuple[float, float] = (0.6, 1.4)  # x ExpertConfig.approach_speed_mm_s
+    descend_speed_factor: tuple[float, float] = (0.7, 1.2)  # x descend_speed_mm_s
+    contact_speed_factor: tuple[float, float] = (0.6, 1.0)  # x contact_speed_mm_s
+    via_fraction: tuple[float, float] = (0.3, 0.7)  # where along the straight approach the via point sits
+    via_offset_mm: tuple[float, float] = (4.0, 15.0)  # how far off that line (perpendicular, random direction)
+    via_min_height_mm: float = 10.0  # the via point stays this far above the entry plane
+    ramp_s: tuple[float, float] = (0.3, 0.8)  # speed ramps up from 0 over this at the start
+    wobble: float = 0.2  # std of the slow speed wobble (fraction of the speed) ...
+    wobble_tau_s: float = 0.5  # ... and its correlation time
+    pause_rate_hz: float = 0.5  # chance per second of a pause while approaching ...
+    pause_s: tuple[float, float] = (0.2, 0.8)  # ... and its length
+    hesitate_probability: float = 0.5  # pause once above the hole before going in
+    tremor_mm: float = 0.15  # std of the tremor (per axis, target frame) ...
+    tremor_tau_s: float = 0.1  # ... its correlation time ...
+    tremor_fade_mm: float = 10.0  # ... full this far above the hover height, none at the hover and below
+    misjudge_probability: float = 0.3  # chance that a demo aims beside the hole at first ...
+    misjudge_beyond_chamfer_mm: tuple[float, float] = (0.3, 1.0)  # ... by chamfer + gap + this
+    correct_s: float = 0.5  # the belief returns to the true hole over this once the search begins
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            pair = v if isinstance(v, tuple) else (v,)
+            if any(x < 0 for x in pair) or (isinstance(v, tuple) and v[0] > v[1]):
+                raise ValueError(f"HumanLikeConfig.{f.name}={v!r}: expected a value >= 0 or a pair lo <= hi")
+        for name in ("hesitate_probability", "misjudge_probability"):
+            if getattr(self, name) > 1:
+                raise ValueError(f"HumanLikeConfig.{name} must be a probability")
+
+
+@dataclass(frozen=True)
+class DemoStyle:
+    """What one demo drew (stored with the episode)."""
+
+    approach_speed_mm_s: float
+    descend_speed_mm_s: float
+    contact_speed_mm_s: float
+    via_point_mm: tuple[float, float, float]  # target frame
+    ramp_s: float
+    hesitate_s: float  # 0: no hesitation above the hole
+    misjudge_mm: tuple[float, float]  # aimed this far beside the hole (target frame x, y); (0, 0): not misjudged
+
+    @property
+    def misjudged(self) -> bool:
+        return any(self.misjudge_mm)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self) | {"misjudged": self.misjudged}
+
+
+def draw_style(config: HumanLikeConfig, rng: np.random.Generator, start_mm: np.ndarray, spec: TaskSpec,
+               expert: ExpertConfig = ExpertConfig()) -> DemoStyle:
+    """Draw one demo's style; ``start_mm`` is the part's start position in the target frame."""
+    u = lambda pair: float(rng.uniform(*pair))  # noqa: E731
+    start = np.asarray(start_mm, dtype=float)
+    hover = np.array([0.0, 0.0, expert.hover_mm])
+    chord = hover - start
+    # A direction perpendicular to the straight approach, uniformly around it.
+    axis = chord / np.linalg.norm(chord) if np.linalg.norm(chord) > 1e-9 else np.array([0.0, 0.0, 1.0])
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(axis, helper)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(axis, e1)
+    phi = rng.uniform(0, 2 * np.pi)
+    via = start + u(config.via_fraction) * chord + u(config.via_offset_mm) * (np.cos(phi) * e1 + np.sin(phi) * e2)
+    via[2] = max(via[2], config.via_min_height_mm)
+    ramp = u(config.ramp_s)
+    hesitate = u(config.pause_s) if rng.random() < config.hesitate_probability else 0.0
+    misjudge = (0.0, 0.0)
+    if rng.random() < config.misjudge_probability:
+        radius = spec.chamfer_mm + spec.gap_mm + u(config.misjudge_beyond_chamfer_mm)
+        angle = rng.uniform(0, 2 * np.pi)
+        misjudge = (radius * math.cos(angle), radius * math.sin(angle))
+    return DemoStyle(
+        approach_speed_mm_s=expert.approach_speed_mm_s * u(config.approach_speed_factor),
+        descend_speed_mm_s=expert.descend_speed_mm_s * u(config.descend_speed_factor),
+        contact_speed_mm_s=expert.contact_speed_mm_s * u(config.contact_speed_factor),
+        via_point_mm=tuple(float(v) for v in via), ramp_s=ramp, hesitate_s=hesitate, misjudge_mm=misjudge,
+    )
+
+
+class HumanLikeExpert:
+    """The scripted expert with a human's variability; ``act(info)`` like the expert.
+
+    ``phase`` is the expert's phase behind the last action, or ``"pause"`` while the hand is
+    held still; ``retries`` counts the expert's searches; ``style`` is this demo's draw (made
+    at the first ``act``, where the start pose is known)."""
+
+    privileged = True
+
+    def __init__(self, control_hz: float, spec: TaskSpec, seed: int, config: HumanLikeConfig = HumanLikeConfig(),
+                 expert: ExpertConfig = ExpertConfig()):
+        self.dt = 1.0 / control_hz
+        self.spec, self.config, self.base = spec, config, expert
+        self.rng = np.random.default_rng([int(seed), STREAM])
+        self.style: DemoStyle | None = None
+        self.expert: ScriptedExpert | None = None
+        self.phase = "approach"
+        self._t = 0.0
+        self._pause_left = 0.0
+        self._hesitated = False
+        self._last_action: np.ndarray | None = None
+        self._tremor = np.zeros(3)
+        self._wobble = 0.0
+        self._correct_since: float | None = None  # when the misjudged belief started to fade
+
+    @property
+    def retries(self) -> int:
+        return 0 if self.expert is None else self.expert.retries
+
+    def act(self, info: dict) -> np.ndarray:
+        cfg, rng = self.config, self.rng
+        T_b_t = info["T_base_target"]
+        T_t_s = se3.inverse(T_b_t) @ info["T_base_source"]
+        if self.style is None:
+            self.style = draw_style(cfg, rng, T_t_s[:3, 3] * 1e3, self.spec, self.base)
+            s = self.style
+            self.expert = ScriptedExpert(1.0 / self.dt, dataclasses.replace(
+                self.base, approach_speed_mm_s=s.approach_speed_mm_s, descend_speed_mm_s=s.descend_speed_mm_s,
+                contact_speed_mm_s=s.contact_speed_mm_s, via_point_mm=s.via_point_mm))
+        self._t += self.dt
+        # Slow processes advance every step, paused or not (draws in a fixed order).
+        self._wobble = _ou_step(self._wobble, cfg.wobble, cfg.wobble_tau_s, self.dt, rng.standard_normal())
+        self._tremor = _ou_step(self._tremor, cfg.tremor_mm, cfg.tremor_tau_s, self.dt, rng.standard_normal(3))
+        start_pause = rng.random() < cfg.pause_rate_hz * self.dt
+
+        if self._pause_left > 0 and self._last_action is not None:
+            self._pause_left -= self.dt
+            self.phase = "pause"
+            action = self._last_action
+        else:
+            ramp = min(1.0, self._t / self.style.ramp_s)
+            self.expert.speed_scale = ramp * float(np.clip(1.0 + self._wobble, 0.5, 1.5))
+            action = self.expert.act(dict(info, T_base_target=T_b_t @ self._misjudgment()))
+            self.phase = self.expert.phase
+            self._last_action = action
+            if self.phase == "approach" and start_pause:
+                self._pause_left = float(rng.uniform(*cfg.pause_s))
+            elif self.phase == "descend" and not self._hesitated:
+                self._hesitated = True
+                self._pause_left = self.style.hesitate_s
+        # Tremor fades out on the way down to the hover: the hand steadies before the hole
+        # (the expert's alignment tolerance is tens of micrometres).
+        above_hover_mm = T_t_s[2, 3] * 1e3 - self.base.hover_mm
+        fade = float(np.clip(above_hover_mm / cfg.tremor_fade_mm, 0.0, 1.0)) if cfg.tremor_fade_mm > 0 else 1.0
+        out = action.copy()
+        out[:3] += T_b_t[:3, :3] @ (fade * self._tremor * 1e-3)
+        return out
+
+    def _misjudgment(self) -> np.ndarray:
+        """Where the operator believes the hole is, relative to where it is."""
+        if not self.style.misjudged:
+            return np.eye(4)
+        if self._correct_since is None and self.expert.retries > 0:
+            self._correct_since = self._t
+        weight = 1.0
+        if self._correct_since is not None:
+            weight = max(0.0, 1.0 - (self._t - self._correct_since) / max(self.config.correct_s, 1e-9))
+        ox, oy = self.style.misjudge_mm
+        return se3.make_pose(None, (weight * ox * 1e-3, weight * oy * 1e-3, 0.0))
+
+
+def _ou_step(x, sigma: float, tau_s: float, dt: float, noise):
+    """One step of an Ornstein-Uhlenbeck process with stationary std ``sigma``."""
+    if tau_s <= 0:  # white
+        return sigma * np.asarray(noise)
+    rho = math.exp(-dt / tau_s)
+    return rho * x + sigma * math.sqrt(1 - rho * rho) * noise

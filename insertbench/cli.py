@@ -10,6 +10,7 @@ import argparse
 import sys
 
 import insertbench  # noqa: F401  (registers the ids)
+from insertbench.demos import cli as demos_cli
 from insertbench.harness import cli as harness_cli
 from insertbench.tasks import registered_ids
 
@@ -34,6 +35,7 @@ def main(argv=None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
     harness_cli.add_parsers(sub)  # eval, leaderboard
+    demos_cli.add_parsers(sub)  # demos, plot
     args = parser.parse_args(argv)
     return args.func(args)
 

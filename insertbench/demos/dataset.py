@@ -10,8 +10,11 @@ and scalars of the env's ``info``. Episode attributes: ``seed``, ``options/split
 The dataset's metadata carries the generator's settings and every attempt under
 ``"insertbench"``.
 
-Minari writes uncompressed HDF5; ``save_dataset`` then rewrites the file with HDF5's own
-compression filters (h5py reads them transparently, so ``minari.load_dataset`` is unaffected).
+minari and h5py (the ``demos`` extra) are imported only where a dataset is written or read.
+Minari writes uncompressed HDF5 in small chunks; ``save_dataset`` then rewrites the file,
+by default through HDF5's gzip filter in ~1 MB chunks along time (about 5x smaller with
+images: the goal crops repeat every step), or contiguous and unfiltered. h5py reads both
+transparently, so ``minari.load_dataset`` is unaffected.
 """
 
 from __future__ import annotations
@@ -25,7 +28,6 @@ import warnings
 from pathlib import Path
 
 import gymnasium as gym
-import h5py
 import mujoco
 import numpy as np
 
@@ -99,13 +101,13 @@ def save_dataset(generated: Generated, dataset_id_: str | None = None, compressi
             ds_id, buffers, env=env, eval_env=eval_spec, algorithm_name=_algorithm(cfg), author="InsertBench",
             description=_description(cfg, generated), data_format="hdf5", jpeg_encoding=False,
             requirements=[f"mujoco=={mujoco.__version__}", f"insertbench>={insertbench.__version__}"])
+    control_hz = env.unwrapped.control_hz
     env.close()
     dataset.storage.update_episode_metadata([_episode_attrs(d) for d in generated.demos])
     data_path = Path(dataset.storage.data_path)
-    if compression != "none":
-        _rewrite_compressed(data_path / _MAIN_FILE, compression)
+    _rewrite(data_path / _MAIN_FILE, compression)
     dataset.storage.update_metadata({"dataset_size": dataset.storage.get_size(),
-                                     METADATA_KEY: _dataset_metadata(generated, compression)})
+                                     METADATA_KEY: _dataset_metadata(generated, compression, control_hz)})
     return minari.load_dataset(ds_id)
 
 
@@ -143,6 +145,8 @@ def load_metadata(ref: str | os.PathLike) -> dict:
 def load_demos(ref: str | os.PathLike) -> list[Demo]:
     """Every episode of a dataset (id, folder or file) as ``Demo``s, read straight from the
     HDF5 file into numpy (no per-step Python)."""
+    import h5py
+
     path = dataset_file(ref)
     phases = np.array(RECORDED_PHASES)
     demos = []
@@ -216,11 +220,12 @@ def _description(cfg, generated: Generated) -> str:
             f"attempt(s) {'kept' if cfg.keep_failed else 'dropped'}. Labels: observed rel_pose at t+1..t+{cfg.horizon}.")
 
 
-def _dataset_metadata(generated: Generated, compression: str) -> dict:
+def _dataset_metadata(generated: Generated, compression: str, control_hz: float) -> dict:
     cfg = generated.config
     fails = collections.Counter(a.failure_class for a in generated.attempts if not a.success)
     return {
         "generator": cfg.to_dict(),
+        "control_hz": control_hz,
         "phases": list(RECORDED_PHASES),
         "n_attempts": len(generated.attempts),
         "n_failed": generated.n_failed,
@@ -232,21 +237,25 @@ def _dataset_metadata(generated: Generated, compression: str) -> dict:
     }
 
 
-def _rewrite_compressed(path: Path, compression: str) -> None:
+def _rewrite(path: Path, compression: str) -> None:
+    """Rewrite Minari's file: every array contiguous (``none``) or in ~1 MB chunks along time
+    through the filter. Minari's own small chunks read slower than either."""
+    import h5py
+
     tmp = path.with_name(path.name + ".tmp")
     with h5py.File(path, "r") as src, h5py.File(tmp, "w", track_order=True) as dst:
         _copy_group(src, dst, compression)
     os.replace(tmp, path)
 
 
-def _copy_group(src: h5py.Group, dst: h5py.Group, compression: str) -> None:
+def _copy_group(src, dst, compression: str) -> None:
     dst.attrs.update(src.attrs)
     for name, item in src.items():
-        if isinstance(item, h5py.Group):
+        if hasattr(item, "keys"):  # a group
             _copy_group(item, dst.create_group(name, track_order=True), compression)
             continue
         data = item[()]
-        if np.ndim(data) == 0:
+        if np.ndim(data) == 0 or compression == "none":
             dst.create_dataset(name, data=data)
             continue
         # Chunks of about 1 MB along time; small arrays are not worth a filter.

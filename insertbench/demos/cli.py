@@ -47,6 +47,8 @@ def add_parsers(sub) -> None:
     p.add_argument("--video", action="store_true", help="also write mp4s of --episodes, replayed and checked")
     p.add_argument("--episodes", default="0", help="comma-separated episode indices for --video")
     p.add_argument("--video-size", default="640x480", help="WIDTHxHEIGHT of the video")
+    p.add_argument("--video-every", type=int, default=1, help="render every k-th state (video at 30/k fps)")
+    p.add_argument("--shadows", action="store_true", help="render shadows (several times slower on a software GL)")
     p.set_defaults(func=cmd_plot_demos)
 
 
@@ -100,6 +102,11 @@ def cmd_plot_demos(args) -> int:
         raise SystemExit(str(e)) from None
     meta = load_metadata(path)
     demos = load_demos(path)
+    if args.video:  # check the video arguments before any work
+        size = _size(args.video_size)
+        episodes = _indices(args.episodes, len(demos))
+        if args.video_every < 1:
+            raise SystemExit("--video-every must be >= 1")
     env_id = meta["generator"]["env_id"]
     spec = make_spec(**registered_ids()[env_id])
     slug = meta["dataset_id"].replace("/", "_")
@@ -116,16 +123,17 @@ def cmd_plot_demos(args) -> int:
     if args.video:
         from insertbench.demos.replay import ReplayMismatch, captions, replay, write_video
 
-        size = _size(args.video_size)
         dataset = minari.MinariDataset(path.parent)
-        for i in _indices(args.episodes, len(demos)):
+        for i in episodes:
             try:
                 with _rendering_hint():
-                    frames = replay(dataset, demos[i], size, label=f"episode {i}")
+                    frames = replay(dataset, demos[i], size, every=args.video_every, shadows=args.shadows,
+                                    label=f"episode {i}", progress=True)
             except ReplayMismatch as e:
                 raise SystemExit(str(e)) from None
             written.append(out / f"{slug}_episode{i}.mp4")
-            write_video(frames, written[-1], fps=meta["control_hz"], captions=captions(demos[i]))
+            write_video(frames, written[-1], fps=meta["control_hz"] / args.video_every,
+                        captions=captions(demos[i], args.video_every))
     for w in written:
         print(w)
     return 0

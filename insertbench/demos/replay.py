@@ -4,6 +4,10 @@ bit for bit, and render it (for videos).
 The env is deterministic: the recorded seed and split, then the recorded actions, give the
 recorded observations again. A replay that differs means the env or its configuration is
 not what the dataset was recorded with, and raises ``ReplayMismatch``.
+
+Frames come from the env's front camera (what ``render_mode="rgb_array"`` shows), through a
+renderer of their own so that shadows can be left out: on a software OpenGL they cost 5-10x
+the rest of a frame. Rendering reads the simulation state and never changes it.
 """
 
 from __future__ import annotations
@@ -20,25 +24,40 @@ class ReplayMismatch(RuntimeError):
     pass
 
 
-def replay(dataset, demo: Demo, render_size: tuple[int, int] | None = None, label: str = "") -> list[np.ndarray]:
+def replay(dataset, demo: Demo, render_size: tuple[int, int] | None = None, every: int = 1, shadows: bool = False,
+           label: str = "", progress: bool = False) -> list[np.ndarray]:
     """Step ``dataset.recover_environment()`` through ``demo``'s actions, comparing every
-    observation and true pose with the recording; returns the frames (``render_size`` =
-    (width, height)) or [] without rendering."""
-    kwargs = {} if render_size is None else dict(render_mode="rgb_array", render_width=render_size[0],
-                                                 render_height=render_size[1])
-    env = dataset.recover_environment(**kwargs)
+    observation and true pose with the recording. With ``render_size`` = (width, height) it
+    returns a frame of every ``every``-th state (``frame_states``), else []."""
+    import mujoco
+    from tqdm import tqdm
+
+    if every < 1:
+        raise ValueError(f"every must be >= 1, got {every}")
+    env = dataset.recover_environment()
+    base = env.unwrapped
+    renderer = None if render_size is None else mujoco.Renderer(base.model, render_size[1], render_size[0])
     try:
         obs, info = env.reset(seed=demo.seed, options={"split": demo.split})
         frames = []
-        for t in range(demo.n_steps + 1):
+        for t in tqdm(range(demo.n_steps + 1), desc=label or "replay", unit="step", disable=not progress):
             if t > 0:
                 obs, _, _, _, info = env.step(demo.actions[t - 1])
             _check(obs, true_poses(info), demo, t, label)
-            if render_size is not None:
-                frames.append(env.render())
+            if renderer is not None and t % every == 0:
+                renderer.update_scene(base.data, camera=base.ids.camera)
+                renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = shadows
+                frames.append(renderer.render())
         return frames
     finally:
+        if renderer is not None:
+            renderer.close()
         env.close()
+
+
+def frame_states(demo: Demo, every: int = 1) -> range:
+    """The states ``replay(..., every=every)`` renders."""
+    return range(0, demo.n_steps + 1, every)
 
 
 def _check(obs: dict, truth: dict, demo: Demo, t: int, label: str) -> None:
@@ -69,8 +88,8 @@ def _caption(frame: np.ndarray, text: str) -> np.ndarray:
     return np.asarray(img)
 
 
-def captions(demo: Demo) -> list[str]:
-    """Per state: time, the phase that led there, true depth and lateral error."""
+def captions(demo: Demo, every: int = 1) -> list[str]:
+    """Per rendered state: time, the phase that led there, true depth and lateral error."""
     phases = ["start", *demo.phase]
     return [f"t {demo.info['sim_time_s'][t]:5.2f} s  {phases[t]:8s} depth {demo.info['insertion_depth_mm'][t]:6.2f} mm"
-            f"  lateral {demo.info['lateral_error_mm'][t]:.3f} mm" for t in range(demo.n_steps + 1)]
+            f"  lateral {demo.info['lateral_error_mm'][t]:.3f} mm" for t in frame_states(demo, every)]

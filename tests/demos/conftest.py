@@ -1,0 +1,40 @@
+"""Shared demonstrations, recorded once per session (each episode is seconds of physics)."""
+
+import pytest
+
+from insertbench.demos import DemoConfig, generate_demos, save_dataset
+
+TASK = "InsertBench/MetalPart-0.28mm-v0"  # the fastest task to simulate
+
+
+@pytest.fixture(scope="session")
+def minari_root(tmp_path_factory):
+    """Minari's storage root in a temporary folder (never the user's ~/.minari)."""
+    root = tmp_path_factory.mktemp("minari")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MINARI_DATASETS_PATH", str(root))
+        yield root
+
+
+@pytest.fixture(scope="session")
+def human_demos():
+    """Three human-like demos of the default protocol (train split, foundationpose noise)."""
+    return generate_demos(DemoConfig(TASK, n=3, seed=0))
+
+
+@pytest.fixture(scope="session")
+def saved(minari_root, human_demos):
+    """``human_demos`` written as a Minari dataset; its id."""
+    return save_dataset(human_demos).id
+
+
+@pytest.fixture(scope="session")
+def needs_gl():
+    """Skip unless an offscreen OpenGL context can be made (MUJOCO_GL=egl or osmesa)."""
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
+    try:
+        mujoco.Renderer(model, 16, 16).close()
+    except Exception as exc:  # no offscreen GL on this machine
+        pytest.skip(f"offscreen rendering unavailable ({exc}); install libegl1 or libosmesa6")

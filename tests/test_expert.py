@@ -33,3 +33,55 @@ def test_blind_push_from_a_start_off_the_hole_fails():
     assert info["lateral_error_mm"] > 5.0  # this seed starts well off the hole axis
     _, result = _run("InsertBench/MetalPart-0.28mm-v0", blind_push(), seed=1, split="train")
     assert not result["success"] and result["failure_class"] in ("miss", "timeout")
+
+
+def _world(T_b_t, T_t_s, T_s_e, goal_mm=15.0):
+    """info of a part at T_t_s (target frame), held with T_s_e: what the expert reads."""
+    return {"T_base_target": T_b_t, "T_base_source": T_b_t @ T_t_s, "T_base_ee": T_b_t @ T_t_s @ T_s_e,
+            "insertion_depth_mm": -T_t_s[2, 3] * 1e3, "insertion_depth_goal_mm": goal_mm}
+
+
+def test_approach_passes_the_via_point_then_reaches_the_hover():
+    import numpy as np
+
+    from insertbench import se3
+    from insertbench.expert import ExpertConfig, ScriptedExpert
+
+    via_mm = np.array([12.0, 6.0, 35.0])
+    # No integral correction: with a perfect arm the part then follows the commanded path.
+    expert = ScriptedExpert(30.0, ExpertConfig(via_point_mm=tuple(via_mm), integral_gain=0.0))
+    T_b_t = se3.make_pose(se3.rot_z(0.2), (0.3, 0.05, 0.02))
+    T_s_e = se3.make_pose(np.diag([-1.0, 1.0, -1.0]), (0.0, 0.0, 0.02))
+    T_t_s = se3.make_pose(None, (0.02, -0.01, 0.05))
+    path = []
+    while expert.phase == "approach" and len(path) < 300:
+        action = expert.act(_world(T_b_t, T_t_s, T_s_e))
+        # A perfect arm: the part goes where the command puts it.
+        T_t_s = se3.inverse(T_b_t) @ se3.pose9_to_pose(action) @ se3.inverse(T_s_e)
+        path.append(T_t_s[:3, 3] * 1e3)
+    path = np.array(path)
+    assert expert.phase == "align"
+    assert np.linalg.norm(path - via_mm, axis=1).min() < 1e-6  # through the via point ...
+    assert np.allclose(path[-1], [0.0, 0.0, ExpertConfig().hover_mm], atol=1e-6)  # ... to the hover
+
+
+def test_a_jam_in_the_bore_shows_as_the_backoff_phase():
+    import numpy as np
+
+    from insertbench import se3
+    from insertbench.expert import ExpertConfig, ScriptedExpert
+
+    cfg = ExpertConfig()
+    expert = ScriptedExpert(30.0, cfg)
+    expert.phase = "descend"
+    T_b_t = se3.make_pose(None, (0.3, 0.0, 0.02))
+    T_s_e = se3.make_pose(np.diag([-1.0, 1.0, -1.0]), (0.0, 0.0, 0.02))
+    stuck = _world(T_b_t, se3.make_pose(None, (0.0, 0.0, -0.005)), T_s_e)  # 5 mm in, going nowhere
+    phases = []
+    for _ in range(40):
+        expert.act(stuck)
+        phases.append(expert.phase)
+    first = phases.index("backoff")
+    assert abs(first - cfg.stall_s * 30) <= 1.5 and expert.retries == 1  # after stall_s without progress
+    n_back = phases[first:].index("descend")
+    assert abs(n_back - 0.3 * 30) <= 1  # 0.3 s of backing off at 30 Hz, then it pushes again

@@ -71,6 +71,40 @@ class HumanLikeConfig:
                 raise ValueError(f"HumanLikeConfig.{name} must be a probability")
 
 
+# What each HumanLikeConfig field does, for the table in docs/demos.md (tested against it).
+_FIELD_DOCS = {
+    "approach_speed_factor": f"approach speed, x the expert's {ExpertConfig().approach_speed_mm_s:g} mm/s",
+    "descend_speed_factor": f"descent speed above the slow zone, x {ExpertConfig().descend_speed_mm_s:g} mm/s",
+    "contact_speed_factor": f"speed near and in the hole, x {ExpertConfig().contact_speed_mm_s:g} mm/s "
+                            "(capped at 1: a faster draw made a 0.01 mm demo physics-invalid)",
+    "via_fraction": "via point: where along the straight start-to-hover line",
+    "via_offset_mm": "via point: distance off that line (random direction around it)",
+    "via_min_height_mm": "via point: at least this high over the entry plane",
+    "ramp_s": "speed ramps up from 0 over this at the start",
+    "wobble": "slow speed wobble (std, fraction of the speed; clipped to 0.5-1.5)",
+    "wobble_tau_s": "its correlation time",
+    "pause_rate_hz": "pauses on the approach: chance per second",
+    "pause_s": "length of a pause (and of the hesitation)",
+    "hesitate_probability": "chance of one hesitation above the hole before going in",
+    "tremor_mm": "tremor of the commanded position (std per axis)",
+    "tremor_tau_s": "its correlation time",
+    "tremor_fade_mm": "tremor is full this far above the hover pose, none at it and below",
+    "misjudge_probability": "chance that a demo first aims beside the hole",
+    "misjudge_beyond_chamfer_mm": "how far beside: chamfer + per-side gap + this",
+    "correct_s": "the aim returns to the true hole over this once the first search begins",
+}
+
+
+def config_table_markdown(config: HumanLikeConfig = HumanLikeConfig()) -> str:
+    """The defaults of ``HumanLikeConfig`` as docs/demos.md carries them."""
+    lines = ["| field | default | what |", "|---|---|---|"]
+    for f in dataclasses.fields(config):
+        v = getattr(config, f.name)
+        value = f"{v[0]:g}–{v[1]:g}" if isinstance(v, tuple) else f"{v:g}"
+        lines.append(f"| `{f.name}` | {value} | {_FIELD_DOCS[f.name]} |")
+    return "\n".join(lines) + "\n"
+
+
 @dataclass(frozen=True)
 class DemoStyle:
     """What one demo drew (stored with the episode)."""

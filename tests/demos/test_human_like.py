@@ -106,3 +106,13 @@ def test_ten_demos_meet_the_variability_targets(env_id):
     assert v["approach_spread_mm"] >= 2.0
     assert v["duration_cv"] >= 0.10
     assert v["n_with_search"] >= 1
+
+
+def test_docs_table_is_the_config():
+    from pathlib import Path
+
+    from insertbench.demos.human_like import config_table_markdown
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "demos.md").read_text()
+    begin, end = "<!-- human-like-table:begin -->\n", "<!-- human-like-table:end -->"
+    assert text[text.index(begin) + len(begin):text.index(end)] == config_table_markdown()

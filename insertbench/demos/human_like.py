@@ -43,7 +43,7 @@ class HumanLikeConfig:
 
     approach_speed_factor: tuple[float, float] = (0.6, 1.4)  # x ExpertConfig.approach_speed_mm_s
     descend_speed_factor: tuple[float, float] = (0.7, 1.2)  # x descend_speed_mm_s
-    contact_speed_factor: tuple[float, float] = (0.6, 1.0)  # x contact_speed_mm_s
+    contact_speed_factor: tuple[float, float] = (0.5, 1.0)  # x contact_speed_mm_s
     via_fraction: tuple[float, float] = (0.3, 0.7)  # where along the straight approach the via point sits
     via_offset_mm: tuple[float, float] = (4.0, 15.0)  # how far off that line (perpendicular, random direction)
     via_min_height_mm: float = 10.0  # the via point stays this far above the entry plane
@@ -52,7 +52,8 @@ class HumanLikeConfig:
     wobble_tau_s: float = 0.5  # ... and its correlation time
     pause_rate_hz: float = 0.5  # chance per second of a pause while approaching ...
     pause_s: tuple[float, float] = (0.2, 0.8)  # ... and its length
-    hesitate_probability: float = 0.5  # pause once above the hole before going in
+    hesitate_probability: float = 0.7  # pause once above the hole before going in ...
+    hesitate_s: tuple[float, float] = (0.3, 2.0)  # ... this long
     tremor_mm: float = 0.15  # std of the tremor (per axis, target frame) ...
     tremor_tau_s: float = 0.1  # ... its correlation time ...
     tremor_fade_mm: float = 10.0  # ... full this far above the hover height, none at the hover and below
@@ -84,8 +85,9 @@ _FIELD_DOCS = {
     "wobble": "slow speed wobble (std, fraction of the speed; clipped to 0.5-1.5)",
     "wobble_tau_s": "its correlation time",
     "pause_rate_hz": "pauses on the approach: chance per second",
-    "pause_s": "length of a pause (and of the hesitation)",
+    "pause_s": "length of a pause",
     "hesitate_probability": "chance of one hesitation above the hole before going in",
+    "hesitate_s": "length of the hesitation",
     "tremor_mm": "tremor of the commanded position (std per axis)",
     "tremor_tau_s": "its correlation time",
     "tremor_fade_mm": "tremor is full this far above the hover pose, none at it and below",
@@ -142,7 +144,7 @@ def draw_style(config: HumanLikeConfig, rng: np.random.Generator, start_mm: np.n
     via = start + u(config.via_fraction) * chord + u(config.via_offset_mm) * (np.cos(phi) * e1 + np.sin(phi) * e2)
     via[2] = max(via[2], config.via_min_height_mm)
     ramp = u(config.ramp_s)
-    hesitate = u(config.pause_s) if rng.random() < config.hesitate_probability else 0.0
+    hesitate = u(config.hesitate_s) if rng.random() < config.hesitate_probability else 0.0
     misjudge = (0.0, 0.0)
     if rng.random() < config.misjudge_probability:
         radius = spec.chamfer_mm + spec.gap_mm + u(config.misjudge_beyond_chamfer_mm)

@@ -18,8 +18,8 @@ def minari_root(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def human_demos():
-    """Three human-like demos of the default protocol (train split, foundationpose noise)."""
-    return generate_demos(DemoConfig(TASK, n=3, seed=0))
+    """Four human-like demos of the default protocol (train split, foundationpose noise)."""
+    return generate_demos(DemoConfig(TASK, n=4, seed=0))
 
 
 @pytest.fixture(scope="session")

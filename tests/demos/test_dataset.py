@@ -36,7 +36,7 @@ def test_dataset_id_rejects_what_it_cannot_name(args):
 
 def test_round_trip_through_minari_is_bit_exact(saved, human_demos):
     ds = minari.load_dataset(saved)
-    assert ds.total_episodes == 3 and ds.total_steps == sum(d.n_steps for d in human_demos.demos)
+    assert ds.total_episodes == 4 and ds.total_steps == sum(d.n_steps for d in human_demos.demos)
     for ep, d in zip(ds.iterate_episodes(), human_demos.demos):
         assert set(ep.observations) == set(d.observations)
         for k in d.observations:
@@ -50,7 +50,7 @@ def test_round_trip_through_minari_is_bit_exact(saved, human_demos):
 
 def test_load_demos_returns_what_was_recorded(saved, human_demos):
     loaded = load_demos(saved)
-    assert [d.seed for d in loaded] == [0, 1, 2]
+    assert [d.seed for d in loaded] == [0, 1, 2, 3]
     for a, b in zip(loaded, human_demos.demos):
         for f in dataclasses.fields(b):
             va, vb = getattr(a, f.name), getattr(b, f.name)
@@ -68,7 +68,7 @@ def test_load_demos_returns_what_was_recorded(saved, human_demos):
 
 def test_metadata_counts_the_attempts(saved):
     meta = load_metadata(saved)
-    assert meta["n_attempts"] == 3 and meta["n_failed"] == 0 and meta["control_hz"] == 30.0
+    assert meta["n_attempts"] == 4 and meta["n_failed"] == 0 and meta["control_hz"] == 30.0
     assert meta["generator"]["pose_noise"] == "foundationpose" and meta["generator"]["horizon"] == 20
     assert meta["phases"] == list(RECORDED_PHASES)
 
@@ -106,7 +106,7 @@ def test_an_existing_dataset_is_only_replaced_when_asked(saved, human_demos):
         save_dataset(human_demos)
     other = save_dataset(human_demos, "insertbench/test/replaced-v0")
     again = save_dataset(human_demos, other.id, overwrite=True, compression="none")
-    assert again.total_episodes == 3 and load_metadata(other.id)["compression"] == "none"
+    assert again.total_episodes == 4 and load_metadata(other.id)["compression"] == "none"
 
 
 def test_unknown_dataset_says_how_to_make_it(minari_root):

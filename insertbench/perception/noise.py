@@ -63,14 +63,15 @@ class NoiseProfile:
 
 PROFILES = {
     "none": NoiseProfile("none"),
-    # Millimetre- and degree-level errors on a 100 px object, growing as it shrinks or hides.
+    # Sub-millimetre errors on a 100 px object, growing as it shrinks or hides (calibration:
+    # docs/perception.md).
     "foundationpose": NoiseProfile(
-        "foundationpose", bias=(1.0, 0.5), drift=(0.5, 0.3), jitter=(0.3, 0.2), drift_rho=0.9,
+        "foundationpose", bias=(0.25, 0.15), drift=(0.15, 0.1), jitter=(0.1, 0.05), drift_rho=0.9,
         size_ref_px=100.0, size_exponent=1.0, occlusion_gain=2.0, lost_below_visible=0.1,
         calibration=(2.0, 0.5), repeatability=(1.0, 0.2), repeatability_wander=(0.3, 0.05),
         depth_sigma=(0.001, 0.002), depth_edge_dropout=0.3),
     "heavy": NoiseProfile(
-        "heavy", bias=(3.0, 1.5), drift=(1.5, 0.9), jitter=(0.9, 0.6), drift_rho=0.9,
+        "heavy", bias=(0.75, 0.45), drift=(0.45, 0.3), jitter=(0.3, 0.15), drift_rho=0.9,
         size_ref_px=100.0, size_exponent=1.0, occlusion_gain=4.0, lost_below_visible=0.2,
         loss_probability=0.01, calibration=(4.0, 1.0), repeatability=(2.0, 0.4),
         repeatability_wander=(0.6, 0.1), depth_sigma=(0.002, 0.004), depth_edge_dropout=0.6),

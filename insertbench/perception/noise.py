@@ -63,14 +63,15 @@ class NoiseProfile:
 
 PROFILES = {
     "none": NoiseProfile("none"),
-    # Millimetre- and degree-level errors on a 100 px object, growing as it shrinks or hides.
+    # Sub-millimetre errors on a 100 px object, growing as it shrinks or hides (calibration:
+    # docs/perception.md).
     "foundationpose": NoiseProfile(
-        "foundationpose", bias=(1.0, 0.5), drift=(0.5, 0.3), jitter=(0.3, 0.2), drift_rho=0.9,
+        "foundationpose", bias=(0.25, 0.15), drift=(0.15, 0.1), jitter=(0.1, 0.05), drift_rho=0.9,
         size_ref_px=100.0, size_exponent=1.0, occlusion_gain=2.0, lost_below_visible=0.1,
         calibration=(2.0, 0.5), repeatability=(1.0, 0.2), repeatability_wander=(0.3, 0.05),
         depth_sigma=(0.001, 0.002), depth_edge_dropout=0.3),
     "heavy": NoiseProfile(
-        "heavy", bias=(3.0, 1.5), drift=(1.5, 0.9), jitter=(0.9, 0.6), drift_rho=0.9,
+        "heavy", bias=(0.75, 0.45), drift=(0.45, 0.3), jitter=(0.3, 0.15), drift_rho=0.9,
         size_ref_px=100.0, size_exponent=1.0, occlusion_gain=4.0, lost_below_visible=0.2,
         loss_probability=0.01, calibration=(4.0, 1.0), repeatability=(2.0, 0.4),
         repeatability_wander=(0.6, 0.1), depth_sigma=(0.002, 0.004), depth_edge_dropout=0.6),
@@ -94,6 +95,7 @@ class PoseNoise:
         self._bias_sigma = _sigmas(*profile.bias)
         self._drift_sigma = _sigmas(*profile.drift)
         self._jitter_sigma = _sigmas(*profile.jitter)
+        self._drift_innovation = np.sqrt(1.0 - profile.drift_rho ** 2) * self._drift_sigma
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -106,13 +108,11 @@ class PoseNoise:
     def estimate(self, T_true: np.ndarray, visible: float, size_px: float) -> np.ndarray:
         """The estimated pose this frame (advances the drift and jitter by one step)."""
         p = self.profile
-        rho = p.drift_rho
         z = self.rng.normal(0.0, 1.0, 12)  # drift innovation, then jitter
-        self.drift = rho * self.drift + np.sqrt(1.0 - rho * rho) * z[:6] * self._drift_sigma
-        jitter = z[6:] * self._jitter_sigma
+        self.drift = p.drift_rho * self.drift + z[:6] * self._drift_innovation
         lose = visible < p.lost_below_visible or (p.loss_probability > 0 and self.rng.random() < p.loss_probability)
         scale = (p.size_ref_px / max(size_px, 1e-6)) ** p.size_exponent * (1.0 + p.occlusion_gain * (1.0 - visible))
-        T_obs = T_true @ se3.exp_se3(scale * (self.bias + self.drift + jitter))
+        T_obs = T_true @ se3.exp_se3(scale * (self.bias + self.drift + z[6:] * self._jitter_sigma))
         if lose and self.held is not None:
             self.lost = True
             return self.held.copy()

@@ -45,7 +45,7 @@ from insertbench.sim.camera import camera_pose_cv, intrinsics
 from insertbench.sim.controller import ArmController, Workspace
 from insertbench.sim.monitor import ContactMonitor
 from insertbench.sim.physics import PhysicsSettings
-from insertbench.sim.scene import SceneIds, build_model, nominal_grasp, set_part_poses
+from insertbench.sim.scene import TARGET_BODIES, SceneIds, build_model, nominal_grasp, set_part_poses
 from insertbench.tasks import SPLITS, TaskSpec, make_spec
 
 TARGET_NOMINAL_XY = (0.30, 0.0)  # m, target position on the table in the base frame
@@ -122,7 +122,7 @@ class InsertionEnv(gym.Env):
         self._source_noise, self._target_noise = PoseNoise(self.noise_profile), PoseNoise(self.noise_profile)
         self._repeatability = Repeatability(self.noise_profile)
         self._calibration = np.eye(4)
-        target_bodies = [self.model.body(n).id for n in ("target_bore", "target_top", "target_floor")]
+        target_bodies = [self.model.body(n).id for n in TARGET_BODIES]
         self._source_probe = VisibilityProbe(self.model, self.ids.camera, [self.ids.source_body])
         self._target_probe = VisibilityProbe(self.model, self.ids.camera, target_bodies)
         self._focal_px = intrinsics(self.model, self.ids.camera, 640, 480)[0, 0]  # the calibrated camera

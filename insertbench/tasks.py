@@ -45,6 +45,9 @@ OUT_OF_DISTRIBUTION = PlacementRange(
     grasp_lateral_mm=2.0, grasp_axial_mm=4.0, grasp_angle_deg=6.0,
 )
 DEFAULT_SPLITS = {"train": TRAIN, "id": IN_DISTRIBUTION, "ood": OUT_OF_DISTRIBUTION}
+# A vertical edge rounded by r lies r (sqrt 2 - 1) inside the sharp box corner that the
+# collision keeps: at most 0.5 mm (the asset check's tolerance away from mating faces).
+MAX_EDGE_RADIUS_MM = 0.5 / (2**0.5 - 1)
 
 
 @dataclass(frozen=True)
@@ -92,6 +95,22 @@ class TaskSpec:
     cavity_x_mm: float = 0.0  # USB-C plug cavity (the tongue goes in): section ...
     cavity_y_mm: float = 0.0
     cavity_depth_mm: float = 0.0  # ... and depth from the shell's tip
+    # Outer shape: the non-mating bulk around the exact pieces (insertbench.geometry.cad
+    # builds it, CoACD decomposes it; docs/assets.md). Zero where a task has none.
+    housing_x_mm: float = 0.0  # fixture housing around the exact block: footprint ...
+    housing_y_mm: float = 0.0
+    housing_top_mm: float = 0.0  # ... standing on the table, its top face this far below the entry plane
+    housing_corner_mm: float = 0.0  # ... vertical corner radius
+    housing_chamfer_mm: float = 0.0  # ... 45 degree chamfer on its top outer edge
+    mount_hole_mm: float = 0.0  # screw through-holes in the housing: diameter ...
+    mount_holes_xy_mm: tuple = ()  # ... and centres ((x, y), ...), target frame
+    boot_x_mm: float = 0.0  # cable boot on the part's top face: base section ...
+    boot_y_mm: float = 0.0
+    boot_length_mm: float = 0.0  # ... length ...
+    boot_tip_mm: float = 0.0  # ... and round tip diameter (plastic, body_density_kg_m3)
+    cable_mm: float = 0.0  # cable out of the boot: diameter ...
+    cable_length_mm: float = 0.0  # ... and the length modelled
+    edge_radius_mm: float = 0.0  # rounding of the grasped body's vertical edges (visual; collision keeps the box)
     # Episode rules.
     success_depth_fraction: float = 0.9  # depth >= this * d_nom ...
     success_lateral_mm: float = 1.0  # ... within this of the hole axis (not beside the fixture) ...
@@ -153,6 +172,13 @@ class TaskSpec:
             raise ValueError("chamfer deeper than the hole")
         if not 0 < self.grasp_height_mm < self.part_length_mm:
             raise ValueError("grasp_height_mm must lie on the part")
+        if not 0.0 <= self.edge_radius_mm <= MAX_EDGE_RADIUS_MM:
+            raise ValueError(f"edge_radius_mm must lie in [0, {MAX_EDGE_RADIUS_MM:.3f}] (the collision box keeps "
+                             "the sharp edge: its corner stays within 0.5 mm of the rounded one)")
+        if self.boot_length_mm > 0 and not (0 < self.boot_tip_mm <= min(self.boot_x_mm, self.boot_y_mm)):
+            raise ValueError("boot_tip_mm must be positive and no wider than the boot's base")
+        if self.cable_length_mm > 0 and not 0 < self.cable_mm <= self.boot_tip_mm:
+            raise ValueError("cable_mm must be positive and no wider than the boot's tip")
         missing = set(SPLITS) - {name for name, _ in self.splits}
         if missing:
             raise ValueError(f"TaskSpec {self.name} lacks splits {sorted(missing)}")
@@ -174,6 +200,10 @@ def metal_part(clearance_mm: float) -> TaskSpec:
         fixture_floor_mm=5.0,
         friction=0.5,
         finger_friction=1.0,
+        # The machined block stands in a base plate screwed down through four holes.
+        housing_x_mm=64.0, housing_y_mm=44.0, housing_top_mm=14.0, housing_corner_mm=4.0,
+        housing_chamfer_mm=1.0, mount_hole_mm=5.5,
+        mount_holes_xy_mm=((-26.0, -12.0), (-26.0, 12.0), (26.0, -12.0), (26.0, 12.0)),
     )
     spec.validate()
     return spec
@@ -190,6 +220,12 @@ def plug() -> TaskSpec:
         part_length_mm=35.0, grasp_height_mm=25.0, grip_width_mm=12.0,
         chamfer_mm=0.5, part_density_kg_m3=8500.0,  # brass pins
         fixture_wall_mm=4.0, fixture_floor_mm=5.0, friction=0.4, finger_friction=1.0,
+        # The socket sits in a power-strip housing, flush with its face, held by two screws;
+        # the plug's body has rounded edges and a cable boot.
+        housing_x_mm=56.0, housing_y_mm=36.0, housing_top_mm=0.0, housing_corner_mm=6.0,
+        housing_chamfer_mm=1.5, mount_hole_mm=3.5, mount_holes_xy_mm=((-24.0, 0.0), (24.0, 0.0)),
+        boot_x_mm=22.0, boot_y_mm=9.0, boot_length_mm=8.0, boot_tip_mm=8.0, cable_mm=5.5,
+        cable_length_mm=10.0, edge_radius_mm=1.0,
     )
     spec.validate()
     return spec
@@ -211,6 +247,12 @@ def usbc() -> TaskSpec:
         cavity_x_mm=6.85, cavity_y_mm=1.0, cavity_depth_mm=6.0,
         chamfer_mm=0.2, part_density_kg_m3=7850.0,  # steel shell
         fixture_wall_mm=3.0, fixture_floor_mm=2.0, friction=0.3, finger_friction=1.0,
+        # The receptacle sits in a device's edge (two screw holes); the overmold has rounded
+        # edges and a cable boot.
+        housing_x_mm=32.0, housing_y_mm=16.0, housing_top_mm=0.0, housing_corner_mm=3.0,
+        housing_chamfer_mm=0.6, mount_hole_mm=2.2, mount_holes_xy_mm=((-12.5, 0.0), (12.5, 0.0)),
+        boot_x_mm=8.5, boot_y_mm=4.5, boot_length_mm=4.0, boot_tip_mm=4.2, cable_mm=3.5,
+        cable_length_mm=8.0, edge_radius_mm=1.0,
     )
     spec.validate()
     return spec

@@ -1,8 +1,12 @@
 """Compose the MuJoCo model of one task: base scene (arm, table, camera) + fixture + part.
 
 The base scene is ``scene.xml`` beside this file; the task's geometry comes from
-``insertbench.geometry`` and is added with MjSpec. Models are compiled once per
-(TaskSpec, PhysicsSettings) and cached; every environment gets its own copy.
+``insertbench.geometry`` and is added with MjSpec: the exact mating pieces (generated from
+the TaskSpec) and, where the task has shipped assets (``insertbench.geometry.assets``),
+their MJCF fragment: visual meshes (rendered, never colliding) and the CoACD hulls of the
+non-mating bulk (colliding). With visual meshes present the exact pieces are hidden
+(geom group 3). Models are compiled once per (TaskSpec, PhysicsSettings) and cached;
+every environment gets its own copy.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ import numpy as np
 
 from insertbench import se3
 from insertbench.geometry import fixture_pieces, part_pieces
+from insertbench.geometry.assets import COLLISION_GROUP, AssetSet, find_assets
 from insertbench.geometry.pieces import Box, Cylinder, Prism
 from insertbench.sim.physics import PhysicsSettings
 from insertbench.tasks import TaskSpec
@@ -27,6 +32,9 @@ FINGER_JOINTS = ("left_finger", "right_finger")
 ARM_BODIES = ("base_link", "shoulder_link", "upper_arm_link", "upper_forearm_link", "lower_forearm_link",
               "wrist_link", "gripper_link", "rcc_lateral", "gripper", "left_finger", "right_finger")
 TCP_IN_GRIPPER_X = 0.09  # m, tool-centre point along the approach axis of the gripper body
+# The target's child bodies by role: mating pieces (bore: the walls and chamfer the
+# validity rule watches), top face, floor, and the bulk hulls of the housing.
+TARGET_BODIES = ("target_bore", "target_top", "target_floor", "target_bulk")
 
 # Rotation of the ee frame in the source frame for the nominal grasp: the approach axis
 # (ee z) points down the part (-source z), the jaw axis (ee y) is source y.
@@ -36,6 +44,18 @@ R_SOURCE_EE = np.diag([-1.0, 1.0, -1.0])
 def nominal_grasp(spec: TaskSpec) -> np.ndarray:
     """T_s^e of the nominal grasp: tool-centre point on the part axis, grasp_height above the tip."""
     return se3.make_pose(R_SOURCE_EE, (0.0, 0.0, spec.grasp_height_mm * 1e-3))
+
+
+def _contact(geom: mujoco.MjsGeom, physics: PhysicsSettings, friction: float) -> None:
+    """Contact parameters of every colliding part and fixture geom: the mating ones. The
+    bulk hulls get them too: they are the same steel or plastic, the finger pads grip the
+    part's, and a softer housing would trip the gross-penetration rule when a missed part
+    lands on it."""
+    geom.solref = physics.mating_solref
+    geom.solimp = physics.mating_solimp
+    geom.friction = (friction, 0.005, 0.0001)
+    geom.margin = 0.0
+    geom.condim = 3
 
 
 def _add_piece(s: mujoco.MjSpec, body: mujoco.MjsBody, piece, material: str, physics: PhysicsSettings,
@@ -61,12 +81,32 @@ def _add_piece(s: mujoco.MjSpec, body: mujoco.MjsBody, piece, material: str, phy
         geom.pos = piece.pos
         geom.quat = se3.rot_to_quat(np.array(piece.rotation))
     geom.material = material
-    geom.solref = physics.mating_solref
-    geom.solimp = physics.mating_solimp
-    geom.friction = (friction, 0.005, 0.0001)
-    geom.margin = 0.0
-    geom.condim = 3
+    _contact(geom, physics, friction)
     return geom
+
+
+def _add_assets(s: mujoco.MjSpec, assets: AssetSet, spec: TaskSpec, physics: PhysicsSettings) -> None:
+    """The fragment's materials, meshes and geoms, into the bodies of the same names."""
+    fragment = mujoco.MjSpec.from_file(str(assets.fragment))
+    known = {m.name for m in s.materials}
+    for mat in fragment.materials:
+        if mat.name not in known:
+            new = s.add_material()
+            new.name, new.rgba, new.specular, new.shininess = mat.name, mat.rgba, mat.specular, mat.shininess
+    for mesh in fragment.meshes:
+        new = s.add_mesh()
+        new.name, new.file = mesh.name, str(assets.fragment.parent / mesh.file)
+    for body in ("target", "target_bulk", "source"):
+        for g in fragment.body(body).geoms:
+            geom = s.body(body).add_geom()
+            geom.name, geom.type, geom.meshname, geom.group = g.name, g.type, g.meshname, g.group
+            geom.contype, geom.conaffinity = g.contype, g.conaffinity
+            if g.contype == 0 and g.conaffinity == 0:  # visual
+                geom.material, geom.density = g.material, 0.0
+            else:  # bulk hull
+                geom.material = "steel" if body == "source" else "fixture"
+                geom.density = spec.body_density_kg_m3 if body == "source" else 0.0
+                _contact(geom, physics, spec.friction)
 
 
 @dataclass(frozen=True)
@@ -96,8 +136,9 @@ class SceneIds:
     @classmethod
     def of(cls, m: mujoco.MjModel) -> "SceneIds":
         jid = lambda n: m.joint(n).id  # noqa: E731
-        body_geoms = lambda b: np.flatnonzero(m.geom_bodyid == m.body(b).id)  # noqa: E731
-        target_children = [m.body(n).id for n in ("target_bore", "target_top", "target_floor")]
+        colliding = (m.geom_contype != 0) | (m.geom_conaffinity != 0)  # not the visual meshes
+        body_geoms = lambda b: np.flatnonzero((m.geom_bodyid == m.body(b).id) & colliding)  # noqa: E731
+        target_children = [m.body(n).id for n in TARGET_BODIES]
         return cls(
             arm_qpos=np.array([m.jnt_qposadr[jid(n)] for n in ARM_JOINTS]),
             arm_dof=np.array([m.jnt_dofadr[jid(n)] for n in ARM_JOINTS]),
@@ -116,7 +157,7 @@ class SceneIds:
             wrist_ft_sensor=int(m.sensor_adr[m.sensor("wrist_force").id]),
             any_sensor=int(m.sensor_adr[m.sensor("any_contact").id]),
             source_geoms=body_geoms("source"),
-            target_geoms=np.flatnonzero(np.isin(m.geom_bodyid, target_children)),
+            target_geoms=np.flatnonzero(np.isin(m.geom_bodyid, target_children) & colliding),
             bore_geoms=body_geoms("target_bore"),
         )
 
@@ -148,14 +189,21 @@ def build_spec(spec: TaskSpec, physics: PhysicsSettings) -> mujoco.MjSpec:
         s.geom(pad).solref = physics.mating_solref
         s.geom(pad).solimp = physics.mating_solimp
 
+    assets = find_assets(spec)
     target_bodies = {role: s.body(f"target_{role}") for role in ("bore", "top", "floor")}
     for piece in fixture_pieces(spec):
-        _add_piece(s, target_bodies[piece.role], piece, "fixture", physics, spec.friction)
+        geom = _add_piece(s, target_bodies[piece.role], piece, "fixture", physics, spec.friction)
+        if assets is not None:
+            geom.group = COLLISION_GROUP
 
     source = s.body("source")
     for piece in part_pieces(spec):
         geom = _add_piece(s, source, piece, "steel", physics, spec.friction)
         geom.density = piece.density or spec.part_density_kg_m3
+        if assets is not None:
+            geom.group = COLLISION_GROUP
+    if assets is not None:
+        _add_assets(s, assets, spec, physics)
     return s
 
 

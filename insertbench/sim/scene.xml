@@ -73,6 +73,12 @@
     <material name="table" texture="grid" texrepeat="8 8"/>
     <material name="steel" rgba="0.72 0.73 0.76 1" specular="0.8" shininess="0.6"/>
     <material name="fixture" rgba="0.35 0.45 0.6 1" specular="0.4"/>
+    <!-- Materials of the shipped visual meshes (insertbench.geometry.assets.MATERIALS). -->
+    <material name="aluminium" rgba="0.62 0.64 0.68 1" specular="0.5" shininess="0.4"/>
+    <material name="brass" rgba="0.78 0.62 0.3 1" specular="0.7" shininess="0.6"/>
+    <material name="plastic_black" rgba="0.08 0.08 0.09 1" specular="0.2" shininess="0.2"/>
+    <material name="plastic_white" rgba="0.9 0.89 0.86 1" specular="0.2" shininess="0.2"/>
+    <material name="plastic_grey" rgba="0.3 0.31 0.33 1" specular="0.2" shininess="0.2"/>
   </asset>
 
   <worldbody>
@@ -157,11 +163,12 @@
       </body>
     </body>
 
-    <!-- Filled by insertbench.sim.scene from the TaskSpec. -->
+    <!-- Filled by insertbench.sim.scene from the TaskSpec and its shipped assets. -->
     <body name="target" mocap="true">
       <body name="target_bore"/>
       <body name="target_top"/>
       <body name="target_floor"/>
+      <body name="target_bulk"/>
     </body>
     <body name="source" pos="0.3 0 0.1">
       <freejoint name="source"/>

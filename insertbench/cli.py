@@ -1,6 +1,7 @@
 """The ``insertbench`` command.
 
     insertbench eval --policy scripted --tasks all --split id --episodes 3
+    insertbench assets build|check
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import gymnasium as gym
 from tqdm import tqdm
 
 import insertbench  # noqa: F401  (registers the ids)
+from insertbench.geometry import assets_cli
 from insertbench.rollout import POLICIES, run_episode, summarise
 from insertbench.tasks import SPLITS, registered_ids
 
@@ -74,6 +76,7 @@ def main(argv=None) -> int:
     ev.add_argument("--out", default=None, help="write the episodes as JSON here")
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
     ev.set_defaults(func=cmd_eval)
+    assets_cli.add_parser(sub)  # insertbench assets build|check
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -294,7 +294,9 @@ def test_compiled_model_uses_the_physics_settings():
     ids = SceneIds.of(m)
     assert m.opt.timestep == physics.timestep_s
     geoms = np.concatenate([ids.source_geoms, ids.target_geoms])
-    assert len(ids.target_geoms) == 13 and len(ids.source_geoms) >= 1
+    # 13 exact pieces, plus the CoACD hulls of the base plate shipped in assets/.
+    exact = [g for g in ids.target_geoms if m.body(m.geom_bodyid[g]).name != "target_bulk"]
+    assert len(exact) == 13 and len(ids.target_geoms) > 13 and len(ids.source_geoms) >= 1
     np.testing.assert_array_equal(m.geom_solref[geoms], np.tile([2.0 * physics.timestep_s, 1.0], (len(geoms), 1)))
     np.testing.assert_allclose(m.geom_solimp[geoms], np.tile(physics.mating_solimp, (len(geoms), 1)))
 

@@ -42,6 +42,7 @@
     <mesh name="MetalPart-0.03mm_fixture_hull_035" file="fixture_hull_035.stl" />
     <mesh name="MetalPart-0.03mm_fixture_hull_036" file="fixture_hull_036.stl" />
     <mesh name="MetalPart-0.03mm_fixture_hull_037" file="fixture_hull_037.stl" />
+    <mesh name="MetalPart-0.03mm_fixture_hull_038" file="fixture_hull_038.stl" />
   </asset>
   <worldbody>
     <body name="target">
@@ -84,6 +85,7 @@
         <geom name="target_fixture_hull_035" type="mesh" mesh="MetalPart-0.03mm_fixture_hull_035" group="3" />
         <geom name="target_fixture_hull_036" type="mesh" mesh="MetalPart-0.03mm_fixture_hull_036" group="3" />
         <geom name="target_fixture_hull_037" type="mesh" mesh="MetalPart-0.03mm_fixture_hull_037" group="3" />
+        <geom name="target_fixture_hull_038" type="mesh" mesh="MetalPart-0.03mm_fixture_hull_038" group="3" />
       </body>
       <geom name="visual_fixture_aluminium" type="mesh" mesh="MetalPart-0.03mm_fixture_aluminium" material="aluminium" contype="0" conaffinity="0" group="2" density="0" />
     </body>

@@ -19,6 +19,9 @@
     <mesh name="Plug_fixture_hull_010" file="fixture_hull_010.stl" />
     <mesh name="Plug_fixture_hull_011" file="fixture_hull_011.stl" />
     <mesh name="Plug_fixture_hull_012" file="fixture_hull_012.stl" />
+    <mesh name="Plug_fixture_hull_013" file="fixture_hull_013.stl" />
+    <mesh name="Plug_fixture_hull_014" file="fixture_hull_014.stl" />
+    <mesh name="Plug_fixture_hull_015" file="fixture_hull_015.stl" />
     <mesh name="Plug_part_hull_000" file="part_hull_000.stl" />
     <mesh name="Plug_part_hull_001" file="part_hull_001.stl" />
   </asset>
@@ -38,14 +41,17 @@
         <geom name="target_fixture_hull_010" type="mesh" mesh="Plug_fixture_hull_010" group="3" />
         <geom name="target_fixture_hull_011" type="mesh" mesh="Plug_fixture_hull_011" group="3" />
         <geom name="target_fixture_hull_012" type="mesh" mesh="Plug_fixture_hull_012" group="3" />
+        <geom name="target_fixture_hull_013" type="mesh" mesh="Plug_fixture_hull_013" group="3" />
+        <geom name="target_fixture_hull_014" type="mesh" mesh="Plug_fixture_hull_014" group="3" />
+        <geom name="target_fixture_hull_015" type="mesh" mesh="Plug_fixture_hull_015" group="3" />
       </body>
       <geom name="visual_fixture_plastic" type="mesh" mesh="Plug_fixture_plastic" material="plastic_white" contype="0" conaffinity="0" group="2" density="0" />
     </body>
     <body name="source" pos="0.0 0.0 0.05">
       <geom name="visual_part_brass" type="mesh" mesh="Plug_part_brass" material="brass" contype="0" conaffinity="0" group="2" density="0" />
       <geom name="visual_part_plastic" type="mesh" mesh="Plug_part_plastic" material="plastic_black" contype="0" conaffinity="0" group="2" density="0" />
-      <geom name="part_hull_000" type="mesh" mesh="Plug_part_hull_000" group="3" density="1200.0" />
-      <geom name="part_hull_001" type="mesh" mesh="Plug_part_hull_001" group="3" density="1200.0" />
+      <geom name="part_hull_000" type="mesh" mesh="Plug_part_hull_000" group="3" density="0" />
+      <geom name="part_hull_001" type="mesh" mesh="Plug_part_hull_001" group="3" density="0" />
     </body>
   </worldbody>
 </mujoco>

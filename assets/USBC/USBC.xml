@@ -58,8 +58,8 @@
     <body name="source" pos="0.0 0.0 0.05">
       <geom name="visual_part_steel" type="mesh" mesh="USBC_part_steel" material="steel" contype="0" conaffinity="0" group="2" density="0" />
       <geom name="visual_part_plastic" type="mesh" mesh="USBC_part_plastic" material="plastic_black" contype="0" conaffinity="0" group="2" density="0" />
-      <geom name="part_hull_000" type="mesh" mesh="USBC_part_hull_000" group="3" density="1200.0" />
-      <geom name="part_hull_001" type="mesh" mesh="USBC_part_hull_001" group="3" density="1200.0" />
+      <geom name="part_hull_000" type="mesh" mesh="USBC_part_hull_000" group="3" density="0" />
+      <geom name="part_hull_001" type="mesh" mesh="USBC_part_hull_001" group="3" density="0" />
     </body>
   </worldbody>
 </mujoco>

@@ -31,10 +31,8 @@ def fixture_height(spec: TaskSpec) -> float:
 
 
 def part_mass_kg(spec: TaskSpec) -> float:
-    """The exact pieces' mass, plus the bulk hulls' (cable boot) where the task has shipped assets."""
-    from insertbench.geometry.assets import bulk_mass_kg  # reads the manifest
-
-    return sum(p.volume * (p.density or spec.part_density_kg_m3) for p in part_pieces(spec)) + bulk_mass_kg(spec)
+    """The exact pieces' mass (the shipped bulk hulls carry none: docs/assets.md)."""
+    return sum(p.volume * (p.density or spec.part_density_kg_m3) for p in part_pieces(spec))
 
 
 __all__ = ["Box", "Cylinder", "Prism", "fixture_height", "fixture_pieces", "part_mass_kg", "part_pieces"]

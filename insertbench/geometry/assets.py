@@ -124,12 +124,6 @@ def manifest_hash(spec: TaskSpec, root: Path | None = None) -> str | None:
     return hashlib.sha256(json.dumps(assets.entry, sort_keys=True).encode()).hexdigest()[:16]
 
 
-def bulk_mass_kg(spec: TaskSpec, root: Path | None = None) -> float:
-    """Mass of the part's bulk hulls (cable boot) as the scene simulates them; 0 without assets."""
-    assets = find_assets(spec, root)
-    return 0.0 if assets is None else float(assets.entry["part_bulk_mass_kg"])
-
-
 def pieces_hash(spec: TaskSpec) -> str:
     """Hash of the exact pieces the assets were built around."""
     blob = repr([dataclasses.astuple(p) for p in part_pieces(spec) + fixture_pieces(spec)])
@@ -206,7 +200,7 @@ def _fragment(spec: TaskSpec, visuals: list[tuple[str, str]], hulls: dict[str, l
                       group=str(COLLISION_GROUP))
     for stem in hulls["part"]:
         ET.SubElement(source, "geom", name=stem, type="mesh", mesh=f"{spec.name}_{stem}", group=str(COLLISION_GROUP),
-                      density=repr(float(spec.body_density_kg_m3)))
+                      density="0")
     ET.indent(root)
     return ET.tostring(root, encoding="utf-8", xml_declaration=False) + b"\n"
 
@@ -266,7 +260,7 @@ def build(specs: list[TaskSpec], root: Path, settings: BuildSettings = BuildSett
                 files.append(f"{stem}.stl")
         (folder / f"{name}.xml").write_bytes(_fragment(spec, [(s, m) for s, m, _ in visuals], hulls))
         files.append(f"{name}.xml")
-        bulk_mass = sum(hull_volume_m3(folder / f"{s}.stl") for s in hulls["part"]) * spec.body_density_kg_m3
+        bulk_volume = sum(hull_volume_m3(folder / f"{s}.stl") for s in hulls["part"])
         manifest["tasks"][name] = {
             "spec_hash": spec.spec_hash(),
             "spec": json.loads(json.dumps(dataclasses.asdict(spec), default=str)),
@@ -276,7 +270,7 @@ def build(specs: list[TaskSpec], root: Path, settings: BuildSettings = BuildSett
             "fragment": f"{name}/{name}.xml",
             "hulls": {body: len(stems) for body, stems in hulls.items()},
             "hulls_per_piece": per_piece,
-            "part_bulk_mass_kg": bulk_mass,
+            "part_bulk_volume_mm3": round(bulk_volume * 1e9, 6),  # simulated massless
             "files": {f"{name}/{f}": file_sha256(folder / f) for f in sorted(files)},
         }
         report[name] = {"hulls": manifest["tasks"][name]["hulls"], "coacd_s": coacd_s, "cad_s": cad_s}

@@ -23,7 +23,7 @@ MIN_HULL_VOLUME_MM3 = 1e-3  # slivers left by the clip are dropped
 class CoacdSettings:
     """CoACD's parameters (recorded in the manifest)."""
 
-    threshold: float = 0.05  # concavity bound, relative to the piece's bounding box
+    threshold: float = 0.04  # concavity bound, relative to the piece's bounding box
     preprocess_mode: str = "off"
     resolution: int = 2000
     mcts_nodes: int = 20

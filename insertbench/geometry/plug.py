@@ -12,7 +12,7 @@ from insertbench.geometry.pieces import MM, Box, Cylinder, axis_aligned, round_b
 from insertbench.tasks import TaskSpec
 
 EXTRA_DEPTH_MM = 3.0  # bore depth beyond the pins' length
-WALL_MM = 2.0  # bore wall ring thickness
+WALL_MM = 3.2  # bore wall ring thickness: reaches the corners of the square the bulk boxes leave (no void)
 RIM_MM = 3.5  # rim ring width: covers the square the bulk boxes leave around each bore
 
 

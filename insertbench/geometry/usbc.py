@@ -16,7 +16,7 @@ from insertbench.geometry.pieces import (MM, Box, Prism, axis_aligned, clip_poly
                                          facet_wall, stadium_polygon)
 from insertbench.tasks import TaskSpec
 
-WALL_MM = 1.5  # receptacle wall thickness
+WALL_MM = 2.1  # receptacle wall thickness: reaches the corners of the bulk boxes (no void)
 RIM_MM = 1.8  # rim width around the chamfer
 EXTRA_DEPTH_MM = 0.0  # the floor is the seat: the shell's tip reaches it
 
@@ -69,7 +69,7 @@ def fixture_pieces(spec: TaskSpec) -> list:
     pieces: list = []
     for i, (centre, a, offset, half) in enumerate(_opening_facets(spec)):
         pieces.append(facet_wall(f"wall{i}", "bore", centre, a, offset, half + wall * grow, wall, -depth, -ch))
-        pieces.append(facet_chamfer(f"chamfer{i}", "bore", centre, a, offset, ch, half + 2 * ch * grow))
+        pieces.append(facet_chamfer(f"chamfer{i}", "bore", centre, a, offset, ch, half + (ch + wall) * grow))
         pieces.append(facet_wall(f"rim{i}", "top", centre, a, offset + ch, half + (ch + rim) * grow, rim, -ch, 0.0))
     hx, hy = spec.hole_x_mm / 2 * MM, spec.hole_y_mm / 2 * MM
     bx, by = hx + 1.0 * MM, hy + 1.0 * MM  # the rings cover up to here; bulk boxes beyond

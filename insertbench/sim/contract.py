@@ -11,6 +11,7 @@ the asset checks and benchmark scripts measure the same way:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -21,6 +22,55 @@ from insertbench.env import InsertionEnv
 from insertbench.sim.scene import set_part_poses
 
 DISTMAX_M = 1e-3  # geom pairs farther apart than this report 1 mm; all we test is closer
+
+
+# ------------------------------------------------------------------ expected, from TaskSpec numbers
+def expected_facets(spec):
+    """(unit normals (n, 2), gaps (n,) in m) of the hole's walls around the centred part,
+    from the TaskSpec numbers: the free space is bounded by these lines."""
+    gx, gy = spec.clearance_mm / 2e3, spec.clearance_y / 2e3
+    if spec.family == "MetalPart":
+        return np.array([[1, 0], [-1, 0], [0, 1], [0, -1]], float), np.array([gx, gx, gy, gy])
+    if spec.family == "Plug":  # round bores, facets tangent to the bore circle
+        a = 2 * np.pi * np.arange(spec.n_facets) / spec.n_facets
+        return np.c_[np.cos(a), np.sin(a)], np.full(spec.n_facets, gx)
+    # USB-C: two flats and the faceted ends of two stadiums with different end circles.
+    r, R = spec.part_y_mm / 2e3, spec.hole_y_mm / 2e3
+    c_p, c_r = spec.part_x_mm / 2e3 - r, spec.hole_x_mm / 2e3 - R
+    n = spec.n_facets // 2
+    normals, gaps = [[0, 1], [0, -1]], [R - r, R - r]
+    for k in range(1, n):
+        a = -np.pi / 2 + k * np.pi / n
+        for sign in (1, -1):
+            normals.append([sign * math.cos(a), math.sin(a)])
+            gaps.append(R - r + (c_r - c_p) * math.cos(a))
+    return np.array(normals), np.array(gaps)
+
+
+def expected_min_distance(spec, dx, dy):
+    normals, gaps = expected_facets(spec)
+    return float(np.min(gaps - normals @ np.array([dx, dy])))
+
+
+def expected_travel(spec, direction):
+    """How far the centred part moves along ``direction`` before touching a wall."""
+    normals, gaps = expected_facets(spec)
+    along = normals @ np.asarray(direction, float)
+    return float(np.min(gaps[along > 1e-12] / along[along > 1e-12]))
+
+
+
+def clearance_depths_m(spec) -> np.ndarray:
+    """The 10 depths of the clearance check: below the chamfer, clear of the seat (the floor,
+    or for Plug the body on the socket face) by 0.5 mm."""
+    return np.linspace(spec.chamfer_mm + 0.2, spec.insertion_depth_mm - 0.5, 10) * 1e-3
+
+
+def clearance_shifts_m(spec) -> list[tuple[float, float]]:
+    """Centred, and shifted by half the gap in +-x and +-y."""
+    gap_m = spec.gap_mm * 1e-3
+    return [(0.0, 0.0)] + [(sx * gap_m / 2, sy * gap_m / 2) for sx, sy in ((1, 0), (-1, 0), (0, 1), (0, -1))]
+
 
 
 def nominal_target_pose(env: InsertionEnv) -> np.ndarray:

@@ -103,9 +103,10 @@ def _add_assets(s: mujoco.MjSpec, assets: AssetSet, spec: TaskSpec, physics: Phy
             geom.contype, geom.conaffinity = g.contype, g.conaffinity
             if g.contype == 0 and g.conaffinity == 0:  # visual
                 geom.material, geom.density = g.material, 0.0
-            else:  # bulk hull
+            else:  # bulk hull: collides, carries no mass (the part's mass properties stay the
+                # exact pieces', on which the physics contract was measured: docs/assets.md)
                 geom.material = "steel" if body == "source" else "fixture"
-                geom.density = spec.body_density_kg_m3 if body == "source" else 0.0
+                geom.density = 0.0
                 _contact(geom, physics, spec.friction)
 
 

@@ -1,11 +1,10 @@
 """The physics validity contract (docs/physics.md), on the shipped model, for every
 registered id (and an unregistered MetalPart clearance).
 
-Expected values come from TaskSpec numbers alone (``expected_facets`` below re-derives
+Expected values come from TaskSpec numbers alone (``contract.expected_facets`` re-derives
 the clearance along each wall normal from the dimensions); measured values from MuJoCo.
 """
 
-import math
 
 import gymnasium as gym
 import numpy as np
@@ -13,6 +12,7 @@ import pytest
 
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench.sim import contract
+from insertbench.sim.contract import expected_facets, expected_min_distance, expected_travel
 from insertbench.tasks import registered_ids
 
 ALL_IDS = list(registered_ids())
@@ -21,40 +21,6 @@ UM = 1e-6
 
 def make(env_id, **kwargs):
     return gym.make(env_id, pose_noise="none", **kwargs).unwrapped  # the physics, not the perception
-
-
-def expected_facets(spec):
-    """(unit normals (n, 2), gaps (n,) in m) of the hole's walls around the centred part,
-    from the TaskSpec numbers: the free space is bounded by these lines."""
-    gx, gy = spec.clearance_mm / 2e3, spec.clearance_y / 2e3
-    if spec.family == "MetalPart":
-        return np.array([[1, 0], [-1, 0], [0, 1], [0, -1]], float), np.array([gx, gx, gy, gy])
-    if spec.family == "Plug":  # round bores, facets tangent to the bore circle
-        a = 2 * np.pi * np.arange(spec.n_facets) / spec.n_facets
-        return np.c_[np.cos(a), np.sin(a)], np.full(spec.n_facets, gx)
-    # USB-C: two flats and the faceted ends of two stadiums with different end circles.
-    r, R = spec.part_y_mm / 2e3, spec.hole_y_mm / 2e3
-    c_p, c_r = spec.part_x_mm / 2e3 - r, spec.hole_x_mm / 2e3 - R
-    n = spec.n_facets // 2
-    normals, gaps = [[0, 1], [0, -1]], [R - r, R - r]
-    for k in range(1, n):
-        a = -np.pi / 2 + k * np.pi / n
-        for sign in (1, -1):
-            normals.append([sign * math.cos(a), math.sin(a)])
-            gaps.append(R - r + (c_r - c_p) * math.cos(a))
-    return np.array(normals), np.array(gaps)
-
-
-def expected_min_distance(spec, dx, dy):
-    normals, gaps = expected_facets(spec)
-    return float(np.min(gaps - normals @ np.array([dx, dy])))
-
-
-def expected_travel(spec, direction):
-    """How far the centred part moves along ``direction`` before touching a wall."""
-    normals, gaps = expected_facets(spec)
-    along = normals @ np.asarray(direction, float)
-    return float(np.min(gaps[along > 1e-12] / along[along > 1e-12]))
 
 
 def test_facet_model_matches_the_task_numbers():
@@ -71,11 +37,8 @@ def test_modelled_clearance_is_the_task_clearance(env_id):
     env = make(env_id)
     spec = env.task_spec
     gap_m = spec.gap_mm * 1e-3
-    # Clear of the seat (the floor, or for Plug the body on the socket face) by 0.5 mm.
-    depths_m = np.linspace(spec.chamfer_mm + 0.2, spec.insertion_depth_mm - 0.5, 10) * 1e-3
-    shifts = [(0.0, 0.0)] + [(sx * gap_m / 2, sy * gap_m / 2) for sx, sy in ((1, 0), (-1, 0), (0, 1), (0, -1))]
-    for depth in depths_m:
-        for dx, dy in shifts:
+    for depth in contract.clearance_depths_m(spec):
+        for dx, dy in contract.clearance_shifts_m(spec):
             measured = contract.clearance_distances(env, contract.aligned(depth, dx, dy)).min()
             assert abs(measured - expected_min_distance(spec, dx, dy)) < 0.1 * UM, (depth, dx, dy, measured)
     assert expected_min_distance(spec, 0, 0) == pytest.approx(gap_m, abs=1e-15)

@@ -225,15 +225,30 @@ def contract_clearance(env_id: str) -> ContractReport:
             d = contract.clearance_distances(env, contract.aligned(depth, dx, dy)).min()
             errors.append(abs(d - contract.expected_min_distance(spec, dx, dy)))
     seated = contract.clearance_distances(env, contract.aligned(spec.insertion_depth_mm * 1e-3))
+    # Seated, the part's geoms that reach into the hole (not the Plug's body resting on the
+    # face, which touches the chamfers' top edges) keep the gap to the bore walls.
+    lowest = np.array([_lowest_z_m(m, g) for g in env.ids.source_geoms])
+    inserted = lowest < spec.insertion_depth_mm * 1e-3 - 1e-9
     bore = np.isin(env.ids.target_geoms, env.ids.bore_geoms)
     bulk = np.array([m.body(m.geom_bodyid[g]).name == "target_bulk" for g in env.ids.target_geoms])
     expected = contract.expected_min_distance(spec, 0.0, 0.0)
     env.close()
     return ContractReport(
-        max_error_um=max(errors) * 1e6, seated_bore_error_um=abs(seated[:, bore].min() - expected) * 1e6,
+        max_error_um=max(errors) * 1e6, seated_bore_error_um=abs(seated[inserted][:, bore].min() - expected) * 1e6,
         seated_min_um=float(seated.min()) * 1e6,
         seated_bulk_um=float(seated[:, bulk].min()) * 1e6 if bulk.any() else None,
         uses_assets=find_assets(spec) is not None)
+
+
+def _lowest_z_m(m, g: int) -> float:
+    """Lowest point of geom ``g``'s bounding box along its body's z axis (m)."""
+    import mujoco
+
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, m.geom_quat[g])
+    centre, half = m.geom_aabb[g][:3], m.geom_aabb[g][3:]
+    R = R.reshape(3, 3)
+    return float(m.geom_pos[g][2] + R[2] @ centre - np.abs(R[2]) @ half)
 
 
 # ------------------------------------------------------------------ 3. visual meshes
@@ -274,6 +289,24 @@ def _distance_to_mesh(points: np.ndarray, vertices: np.ndarray, faces: np.ndarra
         d = np.linalg.norm(closest_point(tri[flat], pp) - pp, axis=1)
         out[start:start + len(p)] = np.minimum.reduceat(d, np.r_[0, np.cumsum(counts)[:-1]])
     return out
+
+
+def _surface_samples(meshes: list, n: int, seed: int) -> np.ndarray:
+    """``n`` points on the surface of the union of a body's visual meshes: sampled by area,
+    less those on a face shared with another of its meshes (the pins on the plug's body,
+    the receptacle in its housing: inside the part, neither seen nor compared)."""
+    import trimesh
+
+    areas = np.array([m.area for m in meshes])
+    out = []
+    for i, mesh in enumerate(meshes):
+        k = max(1, int(round(n * areas[i] / areas.sum())))
+        pts, _ = trimesh.sample.sample_surface(mesh, k, seed=seed + i)
+        for j, other in enumerate(meshes):
+            if i != j and len(pts):
+                pts = pts[_distance_to_mesh(pts, np.asarray(other.vertices), np.asarray(other.faces)) > 1e-3]
+        out.append(pts)
+    return np.vstack(out)
 
 
 def _mating_mask(spec: TaskSpec, points_target: np.ndarray) -> np.ndarray:
@@ -320,7 +353,7 @@ def visual_match(spec: TaskSpec, assets: AssetSet, n_points: int = 20_000, seed:
 
         # Visual surface -> collision: outside every geom, the exact distance to the nearest;
         # inside one, its depth (the collision reaches at least that far past the visual).
-        pts, _ = trimesh.sample.sample_surface(visual, n_points, seed=rng_seed)
+        pts = _surface_samples(meshes, n_points, rng_seed)
         inside = np.full(len(pts), -np.inf)
         outside = np.full(len(pts), np.inf)
         for p in polys:
@@ -336,7 +369,8 @@ def visual_match(spec: TaskSpec, assets: AssetSet, n_points: int = 20_000, seed:
         dev_v = np.where(inside >= 0, inside, outside)
 
         # Exposed collision surface -> visual: points of each geom's faces from which a step of
-        # 5 um outwards leaves every geom.
+        # 5 um outwards leaves every geom (the distance is to the nearest visual face, shared
+        # faces included).
         tris = [p.triangles() for p in polys]
         all_tri = np.vstack(tris)
         area = np.linalg.norm(np.cross(all_tri[:, 1] - all_tri[:, 0], all_tri[:, 2] - all_tri[:, 0]), axis=1) / 2

@@ -101,8 +101,9 @@ def cylinder(radius_mm: float, z_lo: float, z_hi: float, centre=(0.0, 0.0), segm
 
 
 def union(solids):
+    """Union of the solids that are there (None: a feature the task does not have)."""
     mf = _mf()
-    return mf.Manifold.batch_boolean(list(solids), mf.OpType.Add)
+    return mf.Manifold.batch_boolean([x for x in solids if x is not None], mf.OpType.Add)
 
 
 # ------------------------------------------------------------------ the fixture's exact block
@@ -261,9 +262,12 @@ def _usbc_visuals(spec: TaskSpec) -> list[Solid]:
     tongue = prism(mf.CrossSection.square((spec.tongue_x_mm, spec.tongue_y_mm), center=True), -d - EPS_MM,
                    -spec.tongue_top_mm)
     receptacle = receptacle + tongue  # the tongue stands on the receptacle's floor
-    housing = _housing(spec) - prism(block_outline, z_lo - EPS_MM, EPS_MM)
-    return [Solid("part_steel", "steel", shell), Solid("part_plastic", "plastic_black", overmold),
-            Solid("fixture_steel", "steel", receptacle), Solid("fixture_plastic", "plastic_grey", housing)]
+    solids = [Solid("part_steel", "steel", shell), Solid("part_plastic", "plastic_black", overmold),
+              Solid("fixture_steel", "steel", receptacle)]
+    if spec.housing_x_mm > 0:
+        housing = _housing(spec) - prism(block_outline, z_lo - EPS_MM, EPS_MM)
+        solids.append(Solid("fixture_plastic", "plastic_grey", housing))
+    return solids
 
 
 _VISUALS = {"MetalPart": _metal_part_visuals, "Plug": _plug_visuals, "USBC": _usbc_visuals}

@@ -8,6 +8,7 @@ import pytest
 
 from insertbench.geometry import asset_checks as ac
 from insertbench.geometry.assets import default_root, find_assets
+from insertbench.geometry.freespace import POLYGON_SIDES, FreeSpace
 from insertbench.tasks import make_spec, metal_part, registered_ids
 
 ROOT = default_root()
@@ -55,7 +56,7 @@ def test_a_face_across_the_bore_with_every_vertex_outside_is_caught(metal_fixtur
     verts = np.vstack([np.c_[tri, np.full(3, -9.0)], np.c_[tri, np.full(3, -6.0)]])
     wedge = ac.polytope("wedge", "bulk", verts)
     r = ac.intrusion(spec, polys + [wedge], n_samples=100_000)
-    assert ac.FreeSpace.of(spec).depth(verts).max() < 0  # no vertex inside
+    assert FreeSpace.of(spec).depth(verts).max() < 0  # no vertex inside
     assert r.lp_worst_um == pytest.approx(50.0 / np.sqrt(2), rel=1e-6)  # the corner of F is 50 um inside
     assert r.sample_worst_um is not None and r.sample_worst_um > 0
     assert not r.ok
@@ -106,7 +107,12 @@ def test_shipped_assets_keep_out_of_the_free_space(env_id):
     r = ac.intrusion(spec, ac.collision_polytopes(spec, assets, "fixture"), part_bulk)
     assert r.n_samples >= 100_000
     assert r.ok, r
-    assert r.worst_um <= 1e-6 and r.bulk_clearance_um >= 500.0
+    # Touching, not entering: the round ends' circumscribing 720-gon (the linear program's
+    # region) stands this far outside the nominal circle, and nothing more.
+    F = FreeSpace.of(spec)
+    margin_um = (F.radius / np.cos(np.pi / POLYGON_SIDES) - F.radius) * 1e3 if F.radius else 0.0
+    assert r.worst_um <= margin_um + 1e-6 and r.vertex_worst_um <= 1e-9
+    assert r.bulk_clearance_um >= 500.0
 
 
 def test_visual_check_measures_a_displaced_mesh(tmp_path):

@@ -67,11 +67,11 @@ def rounded_rect(x_mm: float, y_mm: float, r_mm: float, segments: int = BULK_SEG
     return inner.offset(r_mm, mf.JoinType.Round, circular_segments=segments)
 
 
-def stadium(x_mm: float, y_mm: float):
-    """CrossSection of a stadium of that outline (fully rounded ends)."""
+def stadium(x_mm: float, y_mm: float, segments: int = ROUND_SEGMENTS):
+    """CrossSection of a stadium of that outline (fully rounded ends), x >= y."""
     mf = _mf()
     r = y_mm / 2
-    circle = mf.CrossSection.circle(r, ROUND_SEGMENTS)
+    circle = mf.CrossSection.circle(r, segments)
     return mf.CrossSection.batch_hull([circle.translate((-(x_mm / 2 - r), 0.0)), circle.translate((x_mm / 2 - r, 0.0))])
 
 
@@ -186,8 +186,7 @@ def _boot(spec: TaskSpec):
         return None
     mf = _mf()
     z0 = _body_top_mm(spec)
-    r = min(spec.boot_x_mm, spec.boot_y_mm) / 2 * 0.999
-    base = rounded_rect(spec.boot_x_mm, spec.boot_y_mm, r if spec.boot_x_mm == spec.boot_y_mm else min(r, 2.0))
+    base = stadium(spec.boot_x_mm, spec.boot_y_mm, BULK_SEGMENTS)
     tip = mf.CrossSection.circle(spec.boot_tip_mm / 2, BULK_SEGMENTS)
     z1 = z0 + spec.boot_length_mm
     boot = loft(base, z0, tip, z1)
@@ -216,7 +215,7 @@ def _metal_part_visuals(spec: TaskSpec) -> list[Solid]:
     hole = mf.CrossSection.square((hx, hy), center=True)
     # The chamfer boxes meet at sharp corners: the funnel is the hull of two rectangles (an
     # offset would round them).
-    cavity = union([prism(hole, -d, -ch + 0.05),
+    cavity = union([prism(hole, -d, -ch + EPS_MM),
                     loft(hole, -ch, mf.CrossSection.square((hx + 2 * (ch + EPS_MM), hy + 2 * (ch + EPS_MM)),
                                                            center=True), EPS_MM)])
     fixture = union([block, _housing(spec)]) - cavity
@@ -235,7 +234,7 @@ def _plug_visuals(spec: TaskSpec) -> list[Solid]:
     bores = []
     for s in (-1, 1):
         circle = mf.CrossSection.circle(R, ROUND_SEGMENTS).translate((s * c, 0.0))
-        bores += [prism(circle, -bore_depth, -ch + 0.05),
+        bores += [prism(circle, -bore_depth, -ch + EPS_MM),
                   loft(circle, -ch, mf.CrossSection.circle(R + ch + EPS_MM, ROUND_SEGMENTS).translate((s * c, 0.0)),
                        EPS_MM)]
     bx, by = block_half_mm(spec)
@@ -254,7 +253,7 @@ def _usbc_visuals(spec: TaskSpec) -> list[Solid]:
     overmold = union([_grasped_body(spec), _boot(spec)])
     d, ch = spec.insertion_depth_mm, spec.chamfer_mm
     opening = stadium(spec.hole_x_mm, spec.hole_y_mm)
-    hole = union([prism(opening, -d, -ch + 0.05), funnel(opening, -ch, EPS_MM)])
+    hole = union([prism(opening, -d, -ch + EPS_MM), funnel(opening, -ch, EPS_MM)])
     bx, by = block_half_mm(spec)
     z_lo = -fixture_height(spec) * 1e3
     block_outline = mf.CrossSection.square((2 * bx, 2 * by), center=True)

@@ -1,7 +1,6 @@
 """The asset checks catch what they claim to catch: hulls in the free space, bulk too
 close to the hole, visual meshes off the collision geometry, a manifest that does not match."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest

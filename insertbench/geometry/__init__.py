@@ -4,6 +4,11 @@ One module per task family; ``part_pieces`` / ``fixture_pieces`` / ``fixture_hei
 dispatch on ``spec.family``. Pieces are ``Box``, ``Cylinder`` or convex ``Prism``
 (``insertbench.geometry.pieces``); fixture pieces carry a role: ``bore`` (the mating
 surfaces the validity rule watches), ``top`` (the fixture's face) or ``floor``.
+
+The shipped assets around them (docs/assets.md): ``cad`` (visual solids and the non-mating
+bulk, manifold3d), ``decompose`` (CoACD hulls clipped to their sectors), ``assets``
+(files, manifest, build, lookup), ``freespace`` and ``asset_checks`` (the checks),
+``assets_cli`` (``insertbench assets build|check``), ``stl`` (binary STL I/O).
 """
 
 from __future__ import annotations

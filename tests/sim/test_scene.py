@@ -61,3 +61,12 @@ def test_a_spec_without_assets_is_its_exact_pieces_shown():
     assert len(ids.target_geoms) == len(fixture_pieces(spec)) and len(ids.source_geoms) == len(part_pieces(spec))
     assert set(m.geom_group[np.r_[ids.source_geoms, ids.target_geoms]]) == {0}
     assert not any(m.geom(g).name.startswith("visual_") for g in range(m.ngeom))
+
+
+@pytest.mark.parametrize("name", ["Plug", "MetalPart-0.01mm", "USBC"])
+def test_fragments_load_on_their_own(name):
+    """Each MJCF fragment is a model MuJoCo compiles alone (for viewing the assets)."""
+    spec = {"Plug": plug(), "USBC": make_spec("USBC"), "MetalPart-0.01mm": make_spec("MetalPart", 0.01)}[name]
+    assets = find_assets(spec)
+    m = mujoco.MjModel.from_xml_path(str(assets.fragment))
+    assert m.nmesh == len([f for f in assets.entry["files"] if f.endswith(".stl")])

@@ -45,7 +45,8 @@ from insertbench.sim.camera import camera_pose_cv, intrinsics
 from insertbench.sim.controller import ArmController, Workspace
 from insertbench.sim.monitor import ContactMonitor
 from insertbench.sim.physics import PhysicsSettings
-from insertbench.sim.scene import TARGET_BODIES, SceneIds, build_model, nominal_grasp, set_part_poses
+from insertbench.sim.scene import (EXACT_TARGET_BODIES, FIXTURE_BODIES, SOURCE_BODIES, SceneIds, build_model,
+                                  nominal_grasp, set_part_poses)
 from insertbench.tasks import SPLITS, TaskSpec, make_spec
 
 TARGET_NOMINAL_XY = (0.30, 0.0)  # m, target position on the table in the base frame
@@ -122,9 +123,15 @@ class InsertionEnv(gym.Env):
         self._source_noise, self._target_noise = PoseNoise(self.noise_profile), PoseNoise(self.noise_profile)
         self._repeatability = Repeatability(self.noise_profile)
         self._calibration = np.eye(4)
-        target_bodies = [self.model.body(n).id for n in TARGET_BODIES]
-        self._source_probe = VisibilityProbe(self.model, self.ids.camera, [self.ids.source_body])
-        self._target_probe = VisibilityProbe(self.model, self.ids.camera, target_bodies)
+        # Visibility, apparent size and crop box measure the exact pieces (the noise model was
+        # calibrated on them; the housing and the cable boot do not make the tracked object
+        # bigger); a ray that hits any geom of the object (hull, visual mesh) sees it.
+        body_ids = lambda names: [self.model.body(n).id for n in names]  # noqa: E731
+        target_bodies = body_ids(EXACT_TARGET_BODIES)
+        self._source_probe = VisibilityProbe(self.model, self.ids.camera, [self.ids.source_body],
+                                             hit_body_ids=body_ids(SOURCE_BODIES))
+        self._target_probe = VisibilityProbe(self.model, self.ids.camera, target_bodies,
+                                             hit_body_ids=body_ids(FIXTURE_BODIES))
         self._focal_px = intrinsics(self.model, self.ids.camera, 640, 480)[0, 0]  # the calibrated camera
         self._crop_renderer = CropRenderer(self.model, self.ids.camera, crop_size)
         self._K_full = intrinsics(self.model, self.ids.camera, 640, 480)

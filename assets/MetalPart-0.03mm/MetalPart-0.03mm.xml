@@ -46,6 +46,9 @@
   </asset>
   <worldbody>
     <body name="target">
+      <body name="target_visual">
+        <geom name="visual_fixture_aluminium" type="mesh" mesh="MetalPart-0.03mm_fixture_aluminium" material="aluminium" contype="0" conaffinity="0" group="2" density="0" />
+      </body>
       <body name="target_bulk">
         <geom name="target_fixture_hull_000" type="mesh" mesh="MetalPart-0.03mm_fixture_hull_000" group="3" />
         <geom name="target_fixture_hull_001" type="mesh" mesh="MetalPart-0.03mm_fixture_hull_001" group="3" />
@@ -87,9 +90,9 @@
         <geom name="target_fixture_hull_037" type="mesh" mesh="MetalPart-0.03mm_fixture_hull_037" group="3" />
         <geom name="target_fixture_hull_038" type="mesh" mesh="MetalPart-0.03mm_fixture_hull_038" group="3" />
       </body>
-      <geom name="visual_fixture_aluminium" type="mesh" mesh="MetalPart-0.03mm_fixture_aluminium" material="aluminium" contype="0" conaffinity="0" group="2" density="0" />
     </body>
     <body name="source" pos="0.0 0.0 0.05">
+      <body name="source_bulk" />
       <geom name="visual_part_steel" type="mesh" mesh="MetalPart-0.03mm_part_steel" material="steel" contype="0" conaffinity="0" group="2" density="0" />
     </body>
   </worldbody>

@@ -27,6 +27,9 @@
   </asset>
   <worldbody>
     <body name="target">
+      <body name="target_visual">
+        <geom name="visual_fixture_plastic" type="mesh" mesh="Plug_fixture_plastic" material="plastic_white" contype="0" conaffinity="0" group="2" density="0" />
+      </body>
       <body name="target_bulk">
         <geom name="target_fixture_hull_000" type="mesh" mesh="Plug_fixture_hull_000" group="3" />
         <geom name="target_fixture_hull_001" type="mesh" mesh="Plug_fixture_hull_001" group="3" />
@@ -45,13 +48,14 @@
         <geom name="target_fixture_hull_014" type="mesh" mesh="Plug_fixture_hull_014" group="3" />
         <geom name="target_fixture_hull_015" type="mesh" mesh="Plug_fixture_hull_015" group="3" />
       </body>
-      <geom name="visual_fixture_plastic" type="mesh" mesh="Plug_fixture_plastic" material="plastic_white" contype="0" conaffinity="0" group="2" density="0" />
     </body>
     <body name="source" pos="0.0 0.0 0.05">
+      <body name="source_bulk">
+        <geom name="part_hull_000" type="mesh" mesh="Plug_part_hull_000" group="3" density="0" />
+        <geom name="part_hull_001" type="mesh" mesh="Plug_part_hull_001" group="3" density="0" />
+      </body>
       <geom name="visual_part_brass" type="mesh" mesh="Plug_part_brass" material="brass" contype="0" conaffinity="0" group="2" density="0" />
       <geom name="visual_part_plastic" type="mesh" mesh="Plug_part_plastic" material="plastic_black" contype="0" conaffinity="0" group="2" density="0" />
-      <geom name="part_hull_000" type="mesh" mesh="Plug_part_hull_000" group="3" density="0" />
-      <geom name="part_hull_001" type="mesh" mesh="Plug_part_hull_001" group="3" density="0" />
     </body>
   </worldbody>
 </mujoco>

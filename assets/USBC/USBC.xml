@@ -31,6 +31,10 @@
   </asset>
   <worldbody>
     <body name="target">
+      <body name="target_visual">
+        <geom name="visual_fixture_steel" type="mesh" mesh="USBC_fixture_steel" material="steel" contype="0" conaffinity="0" group="2" density="0" />
+        <geom name="visual_fixture_plastic" type="mesh" mesh="USBC_fixture_plastic" material="plastic_grey" contype="0" conaffinity="0" group="2" density="0" />
+      </body>
       <body name="target_bulk">
         <geom name="target_fixture_hull_000" type="mesh" mesh="USBC_fixture_hull_000" group="3" />
         <geom name="target_fixture_hull_001" type="mesh" mesh="USBC_fixture_hull_001" group="3" />
@@ -52,14 +56,14 @@
         <geom name="target_fixture_hull_017" type="mesh" mesh="USBC_fixture_hull_017" group="3" />
         <geom name="target_fixture_hull_018" type="mesh" mesh="USBC_fixture_hull_018" group="3" />
       </body>
-      <geom name="visual_fixture_steel" type="mesh" mesh="USBC_fixture_steel" material="steel" contype="0" conaffinity="0" group="2" density="0" />
-      <geom name="visual_fixture_plastic" type="mesh" mesh="USBC_fixture_plastic" material="plastic_grey" contype="0" conaffinity="0" group="2" density="0" />
     </body>
     <body name="source" pos="0.0 0.0 0.05">
+      <body name="source_bulk">
+        <geom name="part_hull_000" type="mesh" mesh="USBC_part_hull_000" group="3" density="0" />
+        <geom name="part_hull_001" type="mesh" mesh="USBC_part_hull_001" group="3" density="0" />
+      </body>
       <geom name="visual_part_steel" type="mesh" mesh="USBC_part_steel" material="steel" contype="0" conaffinity="0" group="2" density="0" />
       <geom name="visual_part_plastic" type="mesh" mesh="USBC_part_plastic" material="plastic_black" contype="0" conaffinity="0" group="2" density="0" />
-      <geom name="part_hull_000" type="mesh" mesh="USBC_part_hull_000" group="3" density="0" />
-      <geom name="part_hull_001" type="mesh" mesh="USBC_part_hull_001" group="3" density="0" />
     </body>
   </worldbody>
 </mujoco>

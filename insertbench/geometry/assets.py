@@ -176,8 +176,8 @@ def _fmt(values) -> str:
 
 
 def _fragment(spec: TaskSpec, visuals: list[tuple[str, str]], hulls: dict[str, list[str]]) -> bytes:
-    """MJCF of the task's meshes and geoms: bodies ``target`` (fixture visuals),
-    ``target_bulk`` (fixture hulls) and ``source`` (part visuals and hulls)."""
+    """MJCF of the task's meshes and geoms, in the scene's bodies: ``target_visual`` and
+    ``target_bulk`` (fixture visuals, hulls), ``source`` and ``source_bulk`` (part visuals, hulls)."""
     root = ET.Element("mujoco", model=f"insertbench_assets_{spec.name}")
     asset = ET.SubElement(root, "asset")
     for name in sorted({m for _, m in visuals}):
@@ -189,18 +189,20 @@ def _fragment(spec: TaskSpec, visuals: list[tuple[str, str]], hulls: dict[str, l
             ET.SubElement(asset, "mesh", name=f"{spec.name}_{stem}", file=f"{stem}.stl")
     world = ET.SubElement(root, "worldbody")
     target = ET.SubElement(world, "body", name="target")
+    target_visual = ET.SubElement(target, "body", name="target_visual")
     bulk = ET.SubElement(target, "body", name="target_bulk")
     source = ET.SubElement(world, "body", name="source", pos=_fmt((0.0, 0.0, 0.05)))
+    source_bulk = ET.SubElement(source, "body", name="source_bulk")
     for stem, material in visuals:
-        parent = source if stem.startswith("part") else target
+        parent = source if stem.startswith("part") else target_visual
         ET.SubElement(parent, "geom", name=f"visual_{stem}", type="mesh", mesh=f"{spec.name}_{stem}",
                       material=material, contype="0", conaffinity="0", group=str(VISUAL_GROUP), density="0")
     for stem in hulls["fixture"]:
         ET.SubElement(bulk, "geom", name=f"target_{stem}", type="mesh", mesh=f"{spec.name}_{stem}",
                       group=str(COLLISION_GROUP))
     for stem in hulls["part"]:
-        ET.SubElement(source, "geom", name=stem, type="mesh", mesh=f"{spec.name}_{stem}", group=str(COLLISION_GROUP),
-                      density="0")
+        ET.SubElement(source_bulk, "geom", name=stem, type="mesh", mesh=f"{spec.name}_{stem}",
+                      group=str(COLLISION_GROUP), density="0")
     ET.indent(root)
     return ET.tostring(root, encoding="utf-8", xml_declaration=False) + b"\n"
 

@@ -20,7 +20,9 @@ class VisibilityProbe:
     """Casts one ray per sample point from the camera (``mj_multiRay``); a point is visible
     when the first geom its ray hits belongs to the object."""
 
-    def __init__(self, m: mujoco.MjModel, camera_id: int, body_ids, max_rays: int = 32):
+    def __init__(self, m: mujoco.MjModel, camera_id: int, body_ids, max_rays: int = 32, hit_body_ids=None):
+        """Samples and size from the colliding geoms of ``body_ids``; a ray sees the object
+        when it first hits a geom of ``hit_body_ids`` (default: the same bodies)."""
         self.m = m
         self.camera_id = camera_id
         self.bodies = np.asarray(body_ids)
@@ -35,7 +37,8 @@ class VisibilityProbe:
         self._vec = np.zeros(3 * n)
         self._geomid = np.zeros(n, dtype=np.int32)
         self._dist = np.zeros(n)
-        self._is_object = np.append(np.isin(m.geom_bodyid, self.bodies), False)  # index -1: no hit
+        hit = self.bodies if hit_body_ids is None else np.asarray(hit_body_ids)
+        self._is_object = np.append(np.isin(m.geom_bodyid, hit), False)  # index -1: no hit
 
     def visible_fraction(self, d: mujoco.MjData) -> float:
         cam = d.cam_xpos[self.camera_id]

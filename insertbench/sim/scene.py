@@ -32,9 +32,13 @@ FINGER_JOINTS = ("left_finger", "right_finger")
 ARM_BODIES = ("base_link", "shoulder_link", "upper_arm_link", "upper_forearm_link", "lower_forearm_link",
               "wrist_link", "gripper_link", "rcc_lateral", "gripper", "left_finger", "right_finger")
 TCP_IN_GRIPPER_X = 0.09  # m, tool-centre point along the approach axis of the gripper body
-# The target's child bodies by role: mating pieces (bore: the walls and chamfer the
-# validity rule watches), top face, floor, and the bulk hulls of the housing.
-TARGET_BODIES = ("target_bore", "target_top", "target_floor", "target_bulk")
+# The target's child bodies: the exact pieces by role (bore: the walls and chamfer the
+# validity rule watches; top face; floor), the bulk hulls of the housing, the visual
+# meshes. The part's bulk hulls (cable boot) are in the source's child body source_bulk.
+EXACT_TARGET_BODIES = ("target_bore", "target_top", "target_floor")
+TARGET_BODIES = EXACT_TARGET_BODIES + ("target_bulk",)  # colliding
+FIXTURE_BODIES = TARGET_BODIES + ("target_visual",)  # all of it
+SOURCE_BODIES = ("source", "source_bulk")
 
 # Rotation of the ee frame in the source frame for the nominal grasp: the approach axis
 # (ee z) points down the part (-source z), the jaw axis (ee y) is source y.
@@ -96,7 +100,7 @@ def _add_assets(s: mujoco.MjSpec, assets: AssetSet, spec: TaskSpec, physics: Phy
     for mesh in fragment.meshes:
         new = s.add_mesh()
         new.name, new.file = mesh.name, str(assets.fragment.parent / mesh.file)
-    for body in ("target", "target_bulk", "source"):
+    for body in ("target_visual", "target_bulk", "source", "source_bulk"):
         for g in fragment.body(body).geoms:
             geom = s.body(body).add_geom()
             geom.name, geom.type, geom.meshname, geom.group = g.name, g.type, g.meshname, g.group
@@ -105,7 +109,7 @@ def _add_assets(s: mujoco.MjSpec, assets: AssetSet, spec: TaskSpec, physics: Phy
                 geom.material, geom.density = g.material, 0.0
             else:  # bulk hull: collides, carries no mass (the part's mass properties stay the
                 # exact pieces', on which the physics contract was measured: docs/assets.md)
-                geom.material = "steel" if body == "source" else "fixture"
+                geom.material = "steel" if body == "source_bulk" else "fixture"
                 geom.density = 0.0
                 _contact(geom, physics, spec.friction)
 
@@ -140,6 +144,7 @@ class SceneIds:
         colliding = (m.geom_contype != 0) | (m.geom_conaffinity != 0)  # not the visual meshes
         body_geoms = lambda b: np.flatnonzero((m.geom_bodyid == m.body(b).id) & colliding)  # noqa: E731
         target_children = [m.body(n).id for n in TARGET_BODIES]
+        source_bodies = [m.body(n).id for n in SOURCE_BODIES]
         return cls(
             arm_qpos=np.array([m.jnt_qposadr[jid(n)] for n in ARM_JOINTS]),
             arm_dof=np.array([m.jnt_dofadr[jid(n)] for n in ARM_JOINTS]),
@@ -157,7 +162,7 @@ class SceneIds:
             bore_sensor=int(m.sensor_adr[m.sensor("bore_contact").id]),
             wrist_ft_sensor=int(m.sensor_adr[m.sensor("wrist_force").id]),
             any_sensor=int(m.sensor_adr[m.sensor("any_contact").id]),
-            source_geoms=body_geoms("source"),
+            source_geoms=np.flatnonzero(np.isin(m.geom_bodyid, source_bodies) & colliding),
             target_geoms=np.flatnonzero(np.isin(m.geom_bodyid, target_children) & colliding),
             bore_geoms=body_geoms("target_bore"),
         )

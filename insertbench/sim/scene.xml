@@ -169,10 +169,12 @@
       <body name="target_top"/>
       <body name="target_floor"/>
       <body name="target_bulk"/>
+      <body name="target_visual"/>
     </body>
     <body name="source" pos="0.3 0 0.1">
       <freejoint name="source"/>
       <site name="source_tip" size="0.001" group="4"/>
+      <body name="source_bulk"/>
     </body>
   </worldbody>
 

@@ -40,6 +40,9 @@ def test_registered_tasks_load_their_visuals_and_hulls(env_id):
     fixture_hulls = [g for g in hulls if names[g].startswith("target_")]
     assert len(fixture_hulls) == assets.entry["hulls"]["fixture"]
     assert {m.body(m.geom_bodyid[g]).name for g in fixture_hulls} == {"target_bulk"}
+    part_hulls = [g for g in hulls if not names[g].startswith("target_")]
+    assert {m.body(m.geom_bodyid[g]).name for g in part_hulls} <= {"source_bulk"}
+    assert {m.body(m.geom_bodyid[g]).name for g in visual} <= {"source", "target_visual"}
     # The exact pieces are all there, hidden behind the visuals.
     exact = [g for g in ids.source_geoms if g not in hulls] + [g for g in ids.target_geoms if g not in hulls]
     assert len(exact) == len(part_pieces(spec)) + len(fixture_pieces(spec))

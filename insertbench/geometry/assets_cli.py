@@ -63,17 +63,22 @@ def cmd_check(args) -> int:
         r = check_task(env_id, root, n_samples=args.samples, contract=not args.skip_contract,
                        visual=not args.skip_visual)
         reports.append((r, time.perf_counter() - t0))
-    print(f"{'task':34s} {'hulls f/p':>9s} {'intrusion um':>12s} {'bound':>6s} {'bulk um':>8s} "
-          f"{'contract um':>11s} {'visual mating/else um':>21s} {'ok':>3s}")
+    print("intrusion: worst signed intrusion into the free space (um; vertices exactly, wall samples, and each "
+          "geom's deepest point by LP over 720-gons that circumscribe round sections by <= 0.02 um); "
+          "vertex: the vertices' worst alone; bulk: hulls to the hole's section (um); contract: worst clearance "
+          "error (um); visual: worst deviation on mating faces / elsewhere (um)")
+    print(f"{'task':34s} {'hulls f/p':>9s} {'intrusion um':>12s} {'vertex um':>10s} {'bound':>6s} {'bulk um':>8s} "
+          f"{'contract um':>11s} {'visual mating/else um':>21s} {'s':>5s} {'ok':>3s}")
     problems = []
     for r, seconds in reports:
         i, c, v = r.intrusion, r.contract, r.visual
         hulls = f"{r.hulls.get('fixture', 0)}/{r.hulls.get('part', 0)}" if r.hulls else "-"
-        intr = f"{i.worst_um:12.5f} {i.bound_um:6.2f}" if i else f"{'-':>12s} {'-':>6s}"
+        intr = (f"{i.worst_um:12.5f} {i.vertex_worst_um:10.5f} {i.bound_um:6.2f}" if i
+                else f"{'-':>12s} {'-':>10s} {'-':>6s}")
         bulk = f"{i.bulk_clearance_um:8.0f}" if i and i.bulk_clearance_um is not None else f"{'-':>8s}"
         con = f"{c.max_error_um:11.2e}" if c else f"{'-':>11s}"
         vis = f"{v.mating_um:10.2f}/{v.elsewhere_um:<10.1f}" if v else f"{'-':>21s}"
-        print(f"{r.env_id:34s} {hulls:>9s} {intr} {bulk} {con} {vis} {'yes' if r.ok else 'NO':>3s}")
+        print(f"{r.env_id:34s} {hulls:>9s} {intr} {bulk} {con} {vis} {seconds:5.0f} {'yes' if r.ok else 'NO':>3s}")
         problems += r.problems()
     if problems:
         print("\nasset check FAILED:")

@@ -4,6 +4,7 @@ import dataclasses
 import json
 import subprocess
 import sys
+import sysconfig
 from pathlib import Path
 
 import pytest
@@ -76,6 +77,13 @@ def test_a_built_wheel_ships_and_finds_the_assets(tmp_path):
                     str(wheel_dir), str(REPO)], check=True, cwd=tmp_path)
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
     py = venv / "bin" / "python"
+    # The dependencies (mujoco, numpy, ...) from the environment running the tests, after the
+    # venv's own packages (a path added by a .pth file does not run that folder's .pth files,
+    # so an editable install there stays out of sight).
+    site = subprocess.run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                          check=True, capture_output=True, text=True).stdout.strip()
+    here = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
+    (Path(site) / "_test_parent_env.pth").write_text("\n".join(sorted(here)) + "\n")
     subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
                     str(next(wheel_dir.glob("*.whl")))], check=True)
     probe = ("import insertbench, json, mujoco; from insertbench.geometry import assets; "

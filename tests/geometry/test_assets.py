@@ -70,11 +70,29 @@ def test_rebuilding_the_cable_boot_gives_the_shipped_bytes(tmp_path):
     assert files_a["USBC/part_plastic.stl"] == shipped["USBC/part_plastic.stl"]  # the visual too
 
 
+def test_package_data_globs_cover_every_shipped_file():
+    """What the wheel takes (pyproject's package-data for insertbench_assets, relative to
+    assets/) covers every file the manifest lists, and the manifest itself."""
+    import fnmatch
+    import tomllib
+
+    config = tomllib.loads((REPO / "pyproject.toml").read_text())
+    globs = config["tool"]["setuptools"]["package-data"]["insertbench_assets"]
+    files = ["manifest.json", "__init__.py"]
+    for entry in assets.read_manifest()["tasks"].values():
+        files += list(entry["files"])
+    uncovered = [f for f in files if f != "__init__.py" and not any(fnmatch.fnmatch(f, g) for g in globs)]
+    assert uncovered == []
+    assert 'package_dir={"insertbench_assets": "assets"}' in (REPO / "setup.py").read_text()
+
+
+@pytest.mark.slow  # ~15-40 s here: CI runs it explicitly (.ci/run)
 def test_a_built_wheel_ships_and_finds_the_assets(tmp_path):
-    """pip wheel, a throwaway venv, install the wheel, import from outside the repository."""
+    """pip wheel, a throwaway venv, install the wheel, import from outside the repository.
+    The wheel is built in pip's isolated build environment (the pyproject's setuptools)."""
     wheel_dir, venv = tmp_path / "wheel", tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation", "-w",
-                    str(wheel_dir), str(REPO)], check=True, cwd=tmp_path)
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheel_dir), str(REPO)],
+                   check=True, cwd=tmp_path)
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
     py = venv / "bin" / "python"
     # The dependencies (mujoco, numpy, ...) from the environment running the tests, after the

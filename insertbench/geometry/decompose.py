@@ -81,7 +81,7 @@ def hull_mesh_m(vertices_mm: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def decompose(vertices_mm: np.ndarray, triangles: np.ndarray, sector, settings: CoacdSettings):
     """Hulls of one bulk piece: a list of (vertices float32 m, triangles), sorted by their
-    lowest vertex, and the seconds CoACD took."""
+    lexicographically first vertex, and the seconds CoACD took."""
     coacd = _coacd()
     t0 = time.perf_counter()
     parts = coacd.run_coacd(coacd.Mesh(np.asarray(vertices_mm, float), np.asarray(triangles, np.int32)),

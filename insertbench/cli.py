@@ -16,6 +16,7 @@ from insertbench.demos import cli as demos_cli
 from insertbench.geometry import assets_cli
 from insertbench.harness import cli as harness_cli
 from insertbench.tasks import registered_ids
+from policies import cli as policies_cli
 
 
 def resolve_tasks(spec: str) -> list[str]:
@@ -40,6 +41,7 @@ def main(argv=None) -> int:
     harness_cli.add_parsers(sub)  # eval, leaderboard
     demos_cli.add_parsers(sub)  # demos, plot
     assets_cli.add_parser(sub)  # assets build|check
+    policies_cli.add_parsers(sub)  # train posedp|spot (imports torch only when it runs)
     args = parser.parse_args(argv)
     return args.func(args)
 

@@ -23,6 +23,7 @@ import hashlib
 import importlib.metadata
 import importlib.resources
 import json
+import multiprocessing
 import shutil
 import time
 import xml.etree.ElementTree as ET
@@ -231,7 +232,10 @@ def build(specs: list[TaskSpec], root: Path, settings: BuildSettings = BuildSett
         plans[spec.name] = (spec, visuals, pieces, time.perf_counter() - t0)
     results = {}
     keys = sorted(jobs)
-    with concurrent.futures.ProcessPoolExecutor(max(1, settings.workers)) as pool:
+    # Spawned, not forked: a forked child of a process that holds a GL context or OpenMP
+    # threads (a test session that rendered or ran torch first) can hang.
+    spawn = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(max(1, settings.workers), mp_context=spawn) as pool:
         futures = {pool.submit(_decompose_job, jobs[k]): k for k in keys}
         for fut in tqdm(concurrent.futures.as_completed(futures), total=len(futures), desc="coacd", unit="piece",
                         disable=quiet):

@@ -9,9 +9,11 @@ from insertbench.harness.protocol import check_policy, is_privileged
 
 def test_every_policy_pyproject_declares_resolves_by_name_and_builds():
     declared = declared_policy_entry_points()
-    assert set(declared) == {"scripted", "blind-push", "random"}
+    # The reference policies (the learned ones, posedp and spot, need a checkpoint: tests/policies).
+    assert set(declared) == {"scripted", "blind-push", "random", "posedp", "spot"}
     privileged = {}
-    for name, target in declared.items():
+    for name in ("scripted", "blind-push", "random"):
+        target = declared[name]
         ref = resolve(name)
         assert ref.target == target and ref.source.startswith("entry point") and ref.policy_id == name
         policy = load_factory(ref.target)()

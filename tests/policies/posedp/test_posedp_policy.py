@@ -81,7 +81,8 @@ def test_factory_applies_overrides(tmp_path):
 
 def test_entry_points_name_the_factories():
     eps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["entry-points"]["insertbench.policies"]
-    assert eps == {"posedp": "policies.posedp:make_policy", "spot": "baselines.spot:make_policy"}
-    for target in eps.values():
+    assert {k: eps[k] for k in ("posedp", "spot")} == {"posedp": "policies.posedp:make_policy",
+                                                       "spot": "baselines.spot:make_policy"}
+    for target in (eps["posedp"], eps["spot"]):
         module, attr = target.split(":")
         assert callable(getattr(import_module(module), attr))

@@ -2,7 +2,7 @@
 
 import pytest
 
-from conftest import declared_policy_entry_points, write_dist_info
+from entry_point_helpers import declared_policy_entry_points, write_dist_info
 from insertbench.harness.loading import ENTRY_POINT_GROUP, PolicyNotFound, checkpoint_hash, load_factory, resolve
 from insertbench.harness.protocol import check_policy, is_privileged
 

@@ -52,9 +52,13 @@ class PoseDiffusionModel(nn.Module):
         """(B, 9) normalised observation -> (B, h, 9) normalised chunk."""
         n = num_inference_steps or self.config.num_inference_steps
         self.scheduler.set_timesteps(n)
-        cond = self.encoder(obs)
-        x = torch.randn((obs.shape[0], self.config.horizon, self.config.pose_dim), generator=generator,
-                        dtype=obs.dtype)
-        for k in self.scheduler.timesteps:
-            x = self.scheduler.step(self.unet(x, k, cond), k, x, generator=generator).prev_sample
+        steps, B = self.scheduler.timesteps, obs.shape[0]
+        # The FiLM of every block for every step at once (row i * B + b: step i, observation b):
+        # they do not depend on the trajectory, and batched they cost one pass, not n.
+        films = self.unet.films(steps.repeat_interleave(B), self.encoder(obs).repeat(n, 1))
+        x = torch.randn((B, self.config.horizon, self.config.pose_dim), generator=generator, dtype=obs.dtype)
+        for i, k in enumerate(steps):
+            rows = slice(i * B, (i + 1) * B)
+            step_films = [(None if scale is None else scale[rows], bias[rows]) for scale, bias in films]
+            x = self.scheduler.step(self.unet.denoise(x, step_films), k, x, generator=generator).prev_sample
         return x

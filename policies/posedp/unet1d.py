@@ -52,14 +52,19 @@ class ConditionalResidualBlock1D(nn.Module):
         self.residual_conv = (nn.Conv1d(in_channels, out_channels, 1) if in_channels != out_channels
                               else nn.Identity())
 
-    def forward(self, x: torch.Tensor, cond: torch.Tensor) -> torch.Tensor:
-        out = self.blocks[0](x)
+    def film(self, cond: torch.Tensor) -> tuple[torch.Tensor | None, torch.Tensor]:
+        """(B, cond_dim) -> the per-channel FiLM (scale, bias), each (B, C, 1); no scale
+        without ``cond_predict_scale``."""
         embed = self.cond_encoder(cond)
         if self.cond_predict_scale:
             scale, bias = embed.reshape(embed.shape[0], 2, self.out_channels, 1).unbind(1)
-            out = scale * out + bias
-        else:
-            out = out + embed[..., None]
+            return scale, bias
+        return None, embed[..., None]
+
+    def forward(self, x: torch.Tensor, film: tuple[torch.Tensor | None, torch.Tensor]) -> torch.Tensor:
+        scale, bias = film
+        out = self.blocks[0](x)
+        out = out + bias if scale is None else scale * out + bias
         out = self.blocks[1](out)
         return out + self.residual_conv(x)
 
@@ -96,24 +101,40 @@ class ConditionalUnet1D(nn.Module):
                                         nn.Conv1d(down_dims[0], input_dim, 1))
         self.n_downsamples = len(down_dims) - 1
 
+    def residual_blocks(self) -> list[ConditionalResidualBlock1D]:
+        """Every FiLM-conditioned block, in the order ``denoise`` runs them."""
+        levels = [*self.down_modules, self.mid_modules, *self.up_modules]
+        return [m for level in levels for m in level if isinstance(m, ConditionalResidualBlock1D)]
+
+    def films(self, timestep: torch.Tensor | int, global_cond: torch.Tensor) -> list[tuple]:
+        """(B,) or scalar diffusion step, (B, global_cond_dim) -> every block's FiLM (scale, bias).
+        They depend on the step and the observation only, not on the trajectory: a sampler
+        computes them once for all its steps (``PoseDiffusionModel.sample``)."""
+        steps = torch.as_tensor(timestep, device=global_cond.device)
+        steps = steps.expand(global_cond.shape[0]) if steps.ndim == 0 else steps
+        cond = torch.cat([self.diffusion_step_encoder(steps), global_cond], dim=-1)
+        return [block.film(cond) for block in self.residual_blocks()]
+
+    def denoise(self, sample: torch.Tensor, films: list[tuple]) -> torch.Tensor:
+        """(B, T, input_dim) noisy trajectory and the blocks' FiLM (``films``) -> (B, T, input_dim)."""
+        if sample.shape[1] % (2 ** self.n_downsamples):
+            raise ValueError(f"horizon {sample.shape[1]} must be divisible by {2 ** self.n_downsamples}")
+        film = iter(films)
+        x = sample.moveaxis(-1, -2)
+        skips = []
+        for res1, res2, down in self.down_modules:
+            x = res2(res1(x, next(film)), next(film))
+            skips.append(x)
+            x = down(x)
+        for mid in self.mid_modules:
+            x = mid(x, next(film))
+        for res1, res2, up in self.up_modules:
+            x = torch.cat((x, skips.pop()), dim=1)
+            x = up(res2(res1(x, next(film)), next(film)))
+        return self.final_conv(x).moveaxis(-1, -2)
+
     def forward(self, sample: torch.Tensor, timestep: torch.Tensor | int,
                 global_cond: torch.Tensor) -> torch.Tensor:
         """(B, T, input_dim) noisy trajectory, (B,) or scalar diffusion step, (B, global_cond_dim)
         -> (B, T, input_dim)."""
-        if sample.shape[1] % (2 ** self.n_downsamples):
-            raise ValueError(f"horizon {sample.shape[1]} must be divisible by {2 ** self.n_downsamples}")
-        x = sample.moveaxis(-1, -2)
-        steps = torch.as_tensor(timestep, device=sample.device)
-        steps = steps.expand(sample.shape[0]) if steps.ndim == 0 else steps
-        cond = torch.cat([self.diffusion_step_encoder(steps), global_cond], dim=-1)
-        skips = []
-        for res1, res2, down in self.down_modules:
-            x = res2(res1(x, cond), cond)
-            skips.append(x)
-            x = down(x)
-        for mid in self.mid_modules:
-            x = mid(x, cond)
-        for res1, res2, up in self.up_modules:
-            x = torch.cat((x, skips.pop()), dim=1)
-            x = up(res2(res1(x, cond), cond))
-        return self.final_conv(x).moveaxis(-1, -2)
+        return self.denoise(sample, self.films(timestep, global_cond))

@@ -102,8 +102,9 @@ def test_epochs_convert_to_steps():
 @pytest.mark.slow
 def test_500_steps_fit_one_demo_to_sub_millimetre_and_sub_degree(expert_demo):
     """The issue's check (cpu size, seed 0, <= 500 steps on one demo). The issue asks for
-    0.5 mm and 0.5 deg; 500 steps reach 0.52 mm and 0.68 deg (the rotation error sits in
-    the approach, where the arm turns the part by 4.5 deg): docs/policies.md."""
+    0.5 mm and 0.5 deg; 500 steps reach 0.52 mm and 0.68 deg. The rotation is held back by
+    its scale: R6D is not normalised (the issue's spec) and spans at most 0.06 here, against
+    the translation's [-1, 1]; scaled, it fits to 0.04 deg (docs/policies.md)."""
     result = train([expert_demo], PoseDPConfig.for_size("cpu"), SPEC, progress=False)
     mm, deg = chunk_errors(PoseDiffusionPolicy(result.model, result.normalizer), expert_demo)
     assert mm < SPEC_MAX_MM and deg < SPEC_MAX_DEG, (mm, deg)

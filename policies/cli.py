@@ -33,6 +33,8 @@ def add_parsers(subparsers) -> None:
     p.add_argument("--n-action-steps", type=int, default=8, help="steps of each chunk executed (receding horizon)")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's choice)")
     p.add_argument("--out", default=None, help="checkpoint path (.safetensors); default checkpoints/NAME.safetensors")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the killed run whose state (OUT.train-state.pt, written every 200 steps) is there")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_train)
 
@@ -77,14 +79,22 @@ def cmd_train(args) -> int:
         n_samples = training_pairs(demos, config.horizon)[0].shape[0]
         steps = steps_for_epochs(args.epochs, n_samples, args.batch_size)
     tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
-    result = train(demos, config, tc, progress=not args.quiet, desc=f"train {args.policy} ({args.size})")
     out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
+    state = out.with_suffix(".train-state.pt")
+    if state.exists() and not args.resume:
+        state.unlink()  # a fresh run
+    try:
+        result = train(demos, config, tc, progress=not args.quiet, desc=f"train {args.policy} ({args.size})",
+                       state_path=state)
+    except ValueError as e:
+        raise SystemExit(str(e)) from e
     training = {**tc.to_dict(), "policy": args.policy, "size": args.size, "dataset": args.dataset,
                 "env_id": env_id,
                 "n_demos": len(demos), "n_samples": result.n_samples, "epochs": steps * tc.batch_size / result.n_samples,
                 "seconds": round(result.seconds, 1), "torch_threads": torch.get_num_threads(),
                 "final_loss": float(result.losses[-min(100, steps):].mean())}
     save_checkpoint(out, result.model, result.normalizer, training)
+    state.unlink(missing_ok=True)
     print(f"{args.policy} ({args.size}): {steps} steps ({training['epochs']:.0f} epochs) in {result.seconds:.0f} s, "
           f"final loss {training['final_loss']:.5f} -> {out}", file=sys.stderr)
     return 0

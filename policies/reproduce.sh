@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Reproduce the PoseDP and SPOT-style leaderboard rows (docs/policies.md):
 #   bash policies/reproduce.sh demos   # 10 demonstrations per task (Minari, ~5 min)
-#   bash policies/reproduce.sh train   # 12 checkpoints, cpu size, seed 0 (two at a time, one thread each; ~12 min a pair)
+#   bash policies/reproduce.sh train   # 12 checkpoints, cpu size, seed 0 (two at a time, one thread each; ~14 min a pair;
+#                                      # a killed training continues from its last 200 steps when rerun)
 #   bash policies/reproduce.sh eval    # 6 tasks x id/ood x 100 episodes per policy (hours; --resume continues)
 # STEPS (default 3000), SIZE (cpu) and SEED (0) change the training; OUT (checkpoints) where it goes.
 set -euo pipefail
@@ -25,7 +26,7 @@ case "${1:-}" in
         [ -e "$out" ] && continue
         while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n; done
         insertbench train "$policy" --dataset "insertbench/$slug/scripted-v0" --steps "$STEPS" --size "$SIZE" \
-          --seed "$SEED" --threads 1 --quiet --out "$out" &
+          --seed "$SEED" --threads 1 --quiet --resume --out "$out" &
       done
     done
     wait ;;

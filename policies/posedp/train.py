@@ -5,14 +5,20 @@ weights (diffusers' EMAModel with Diffusion Policy's warm-up, power 0.75) that b
 checkpoint. Seeded: the initial weights, the batches and the diffusion noise come from
 ``seed``; with torch's deterministic algorithms on one thread the parameters are
 bit-identical between runs.
+
+Restartable: with ``state_path`` the whole training state (weights, EMA, optimiser, lr
+schedule, the generator, the losses so far) is written there every ``save_every`` steps, and
+a run given a state file continues from it, bit-identical to a run never stopped.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import torch
@@ -41,7 +47,10 @@ def steps_for_epochs(epochs: float, n_samples: int, batch_size: int) -> int:
 
 
 def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, progress: bool = True,
-          desc: str = "train") -> TrainResult:
+          desc: str = "train", state_path: str | Path | None = None, save_every: int = 200) -> TrainResult:
+    """``state_path``: where the training state goes every ``save_every`` steps; a run that
+    finds one there continues it (it must have been started with the same config, training
+    config and data)."""
     obs_np, chunks_np = training_pairs(demos, config.horizon)
     normalizer = PoseNormalizer.fit(np.concatenate([obs_np, chunks_np.reshape(-1, 9)]))
     obs = torch.as_tensor(normalizer.normalize(obs_np), dtype=torch.float32)
@@ -59,8 +68,17 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
                    power=train_config.ema_power)
 
     losses = np.empty(train_config.steps)
+    run = {"config": config.to_dict(), "train_config": train_config.to_dict(), "normalizer": normalizer.to_dict()}
+    parts = {"model": model, "optimizer": optimizer, "lr_schedule": lr_schedule, "ema": ema}
+    first, seconds_before = 0, 0.0
+    if state_path is not None:
+        state_path = Path(state_path)
+        state_path.parent.mkdir(parents=True, exist_ok=True)  # fail now, not at the first save
+        if state_path.exists():
+            first, seconds_before = _load_state(state_path, run, parts, generator, losses)
     start = time.perf_counter()
-    bar = tqdm(range(train_config.steps), desc=desc, unit="step", disable=not progress)
+    bar = tqdm(range(first, train_config.steps), desc=desc, unit="step", disable=not progress,
+               initial=first, total=train_config.steps)
     for step in bar:
         idx = torch.randint(0, n, (train_config.batch_size,), generator=generator)
         loss = model.loss(obs[idx], chunks[idx], generator)
@@ -72,6 +90,34 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
         losses[step] = loss.item()
         if step % 20 == 0:
             bar.set_postfix(loss=f"{losses[max(0, step - 19):step + 1].mean():.4f}")
-    seconds = time.perf_counter() - start
+        if state_path is not None and (step + 1) % save_every == 0 and step + 1 < train_config.steps:
+            _save_state(state_path, run, parts, generator, losses[:step + 1],
+                        seconds_before + time.perf_counter() - start)
+    seconds = seconds_before + time.perf_counter() - start
     ema.copy_to(model.parameters())
     return TrainResult(model.eval(), normalizer, losses, seconds, n)
+
+
+def _save_state(path: Path, run: dict, parts: dict, generator: torch.Generator, losses: np.ndarray,
+                seconds: float) -> None:
+    state = {**run, "step": len(losses), "losses": torch.from_numpy(losses.copy()), "seconds": seconds,
+             "generator": generator.get_state(), **{k: v.state_dict() for k, v in parts.items()}}
+    partial = path.with_name(path.name + ".partial")  # a run killed while saving keeps the last state
+    torch.save(state, partial)
+    os.replace(partial, path)
+
+
+def _load_state(path: Path, run: dict, parts: dict, generator: torch.Generator,
+                losses: np.ndarray) -> tuple[int, float]:
+    """Restore ``parts``, the generator and the losses from ``path``; -> (next step, seconds so far)."""
+    state = torch.load(path, weights_only=True)
+    for key, value in run.items():
+        if state.get(key) != value:
+            raise ValueError(f"{path} is the state of a training with a different {key} "
+                             f"({state.get(key)} against {value}): delete it to start afresh")
+    for key, part in parts.items():
+        part.load_state_dict(state[key])
+    generator.set_state(state["generator"])
+    step = int(state["step"])
+    losses[:step] = state["losses"].numpy()
+    return step, float(state["seconds"])

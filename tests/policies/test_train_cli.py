@@ -33,3 +33,21 @@ def test_train_refuses_an_unknown_dataset(tmp_path, monkeypatch):
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path))
     with pytest.raises(SystemExit, match="no dataset"):
         main(["train", "posedp", "--dataset", "insertbench/usbc/nothing-v0", "--steps", "1", "--quiet"])
+
+
+def test_train_leaves_no_state_behind_and_resume_refuses_another_runs_state(demo_dataset, expert_demo, tmp_path):
+    from policies.posedp.config import PoseDPConfig, TrainConfig
+    from policies.posedp.train import train
+
+    out = tmp_path / "posedp.safetensors"
+    state = out.with_suffix(".train-state.pt")
+    assert main(["train", "posedp", "--dataset", demo_dataset, "--steps", "2", "--batch-size", "4",
+                 "--out", str(out), "--quiet"]) == 0
+    assert out.exists() and not state.exists()
+    # The state of another run (seed 1) at that path: --resume must not continue it as seed 0.
+    train([expert_demo], PoseDPConfig.for_size("cpu"), TrainConfig(steps=2, batch_size=4, seed=1),
+          progress=False, state_path=state, save_every=1)
+    assert state.exists()
+    with pytest.raises(SystemExit, match="different train_config"):
+        main(["train", "posedp", "--dataset", demo_dataset, "--steps", "2", "--batch-size", "4",
+              "--out", str(out), "--quiet", "--resume"])

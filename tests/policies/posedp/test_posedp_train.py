@@ -11,6 +11,7 @@ from policies.posedp.config import PoseDPConfig, TrainConfig
 from policies.posedp.data import training_pairs
 from policies.posedp.model import PoseDiffusionModel
 from policies.posedp.policy import PoseDiffusionPolicy
+from policies.posedp import train as train_module
 from policies.posedp.train import steps_for_epochs, train
 
 # CI's fit: 150 steps at batch 32 (measured: 6.1 mm, 3.0 deg; untrained 26.5 mm, 132 deg).
@@ -66,6 +67,30 @@ def test_seeded_training_is_bit_identical(expert_demo, deterministic_torch):
     c = train([expert_demo], config, TrainConfig(steps=3, batch_size=8, seed=1), progress=False).model.state_dict()
     assert all(torch.equal(a[k], b[k]) for k in a)
     assert not all(torch.equal(a[k], c[k]) for k in a)
+
+
+def test_a_killed_training_continued_from_its_state_is_bit_identical(expert_demo, deterministic_torch, tmp_path,
+                                                                      monkeypatch):
+    config, few = PoseDPConfig.for_size("cpu"), TrainConfig(steps=7, batch_size=8, seed=0)
+    straight = train([expert_demo], config, few, progress=False)
+    state = tmp_path / "run.train-state.pt"
+    write_state = train_module._save_state
+
+    def write_then_die(*args, **kwargs):
+        write_state(*args, **kwargs)
+        raise KeyboardInterrupt  # killed just after the state of step 3 is on disk
+
+    monkeypatch.setattr(train_module, "_save_state", write_then_die)
+    with pytest.raises(KeyboardInterrupt):
+        train([expert_demo], config, few, progress=False, state_path=state, save_every=3)
+    monkeypatch.undo()
+    assert torch.load(state, weights_only=True)["step"] == 3
+    resumed = train([expert_demo], config, few, progress=False, state_path=state, save_every=3)
+    a, b = straight.model.state_dict(), resumed.model.state_dict()
+    assert all(torch.equal(a[k], b[k]) for k in a)
+    np.testing.assert_array_equal(resumed.losses, straight.losses)
+    with pytest.raises(ValueError, match="different train_config"):
+        train([expert_demo], config, TrainConfig(steps=7, batch_size=8, seed=1), progress=False, state_path=state)
 
 
 def test_quick_training_fits_the_demo_and_an_untrained_model_does_not(quick, expert_demo):

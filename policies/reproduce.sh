@@ -4,6 +4,8 @@
 #   bash policies/reproduce.sh train   # 12 checkpoints, cpu size, seed 0 (two at a time, one thread each; ~14 min a pair;
 #                                      # a killed training continues from its last 200 steps when rerun)
 #   bash policies/reproduce.sh eval    # 6 tasks x id/ood x 100 episodes per policy (hours; --resume continues)
+#   bash policies/reproduce.sh sizes   # PoseDP at the paper size on MetalPart-0.03mm and USB-C, to compare with
+#                                      # the cpu size (~2.3 h training, two side by side, then ~2.3 h evaluation)
 # STEPS (default 3000), SIZE (cpu) and SEED (0) change the training; OUT (checkpoints) where it goes.
 set -euo pipefail
 STEPS=${STEPS:-3000}
@@ -36,6 +38,17 @@ case "${1:-}" in
       insertbench eval --policy "$policy" --checkpoint "$OUT/$policy-$SIZE" --workers 2 \
         --out "leaderboard/results/$policy.json" --resume
     done ;;
+  sizes)
+    # The same training and evaluation as PoseDP's cpu rows, at --size paper, on two tasks.
+    for pair in MetalPart-0.03mm:metalpart-0p03mm USBC:usbc; do
+      name=${pair%%:*} slug=${pair##*:} out="$OUT/posedp-paper/$name.safetensors"
+      [ -e "$out" ] && continue
+      insertbench train posedp --dataset "insertbench/$slug/scripted-v0" --steps "$STEPS" --size paper \
+        --seed "$SEED" --threads 1 --quiet --resume --out "$out" &
+    done
+    wait
+    insertbench eval --policy posedp --checkpoint "$OUT/posedp-paper" --tasks MetalPart-0.03mm,USBC --workers 2 \
+      --out leaderboard/results/posedp-paper.json --resume ;;
   *)
-    echo "usage: bash policies/reproduce.sh demos|train|eval" >&2; exit 2 ;;
+    echo "usage: bash policies/reproduce.sh demos|train|eval|sizes" >&2; exit 2 ;;
 esac

@@ -21,13 +21,16 @@ from policies import cli as policies_cli
 
 def resolve_tasks(spec: str) -> list[str]:
     """'all', or comma-separated ids, full ('InsertBench/MetalPart-0.01mm-v0') or short
-    ('MetalPart-0.01mm-v0')."""
+    ('MetalPart-0.01mm-v0', or 'MetalPart-0.01mm' as checkpoints are named: the latest version)."""
     known = list(registered_ids())  # the paper's order of difficulty
     if spec == "all":
         return known
     out = []
     for name in spec.split(","):
         full = name if name.startswith("InsertBench/") else f"InsertBench/{name}"
+        if full not in known:  # no version given: the latest registered one
+            versions = [k for k in known if k.rsplit("-v", 1)[0] == full]
+            full = max(versions, key=lambda k: int(k.rsplit("-v", 1)[1]), default=full)
         if full not in known:
             raise SystemExit(f"unknown task {name!r}; known: {', '.join(known)} or 'all'")
         out.append(full)

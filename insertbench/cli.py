@@ -11,6 +11,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+import gymnasium
+from gymnasium.envs.registration import find_highest_version, parse_env_id
+
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench.demos import cli as demos_cli
 from insertbench.geometry import assets_cli
@@ -28,13 +31,23 @@ def resolve_tasks(spec: str) -> list[str]:
     out = []
     for name in spec.split(","):
         full = name if name.startswith("InsertBench/") else f"InsertBench/{name}"
-        if full not in known:  # no version given: the latest registered one
-            versions = [k for k in known if k.rsplit("-v", 1)[0] == full]
-            full = max(versions, key=lambda k: int(k.rsplit("-v", 1)[1]), default=full)
+        if full not in known:
+            full = _with_latest_version(full)
         if full not in known:
             raise SystemExit(f"unknown task {name!r}; known: {', '.join(known)} or 'all'")
         out.append(full)
     return out
+
+
+def _with_latest_version(env_id: str) -> str:
+    """'InsertBench/USBC' -> 'InsertBench/USBC-v0': the highest registered version, as
+    ``gymnasium.make`` picks it; any other id unchanged."""
+    try:
+        namespace, name, version = parse_env_id(env_id)
+    except gymnasium.error.Error:  # malformed: reported as an unknown task
+        return env_id
+    latest = find_highest_version(namespace, name) if version is None else None
+    return env_id if latest is None else f"{env_id}-v{latest}"
 
 
 def main(argv=None) -> int:

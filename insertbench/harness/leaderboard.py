@@ -174,14 +174,15 @@ def _task_label(env_id: str) -> str:
 
 def _labels(shown: list[Verdict]) -> dict[Path, str]:
     """Row label per file: the policy id with its marks, and the file's name where two
-    files share a policy id."""
+    files share a policy id (unless the name is the id: file names are unique, so that row
+    is still told apart)."""
     ids = [v.doc["policy"]["id"] for v in shown]
     out = {}
     for v in shown:
         policy = v.doc["policy"]
         marks = (PRIVILEGED_MARK if policy["privileged"] else "") + (VERIFIED_MARK if v.verified else "")
         label = f"`{policy['id']}`{' ' + marks if marks else ''}"
-        if ids.count(policy["id"]) > 1:
+        if ids.count(policy["id"]) > 1 and v.path.stem != policy["id"]:
             label += f" ({v.path.stem})"
         out[v.path] = label + (" (stale)" if v.status == "stale" else "")
     return out

@@ -129,7 +129,8 @@ def test_the_leaderboard_renders_the_papers_tables_and_the_plot(fingerprints, tm
     folder.mkdir()
     docs = {"expert.json": make_doc(fingerprints, "scripted", privileged=True),
             "partial.json": make_doc(fingerprints, "method-b", tasks=TASKS[:2], splits=("id",), successes=3),
-            "again.json": make_doc(fingerprints, "method-b", tasks=TASKS[:1], splits=("id",), successes=0)}
+            "again.json": make_doc(fingerprints, "method-b", tasks=TASKS[:1], splits=("id",), successes=0),
+            "method-b.json": make_doc(fingerprints, "method-b", tasks=TASKS[5:], splits=("id",), successes=1)}
     bad = make_doc(fingerprints, "cheater")
     _foreign_seed(bad)
     docs["cheater.json"] = bad
@@ -139,8 +140,8 @@ def test_the_leaderboard_renders_the_papers_tables_and_the_plot(fingerprints, tm
 
     report = leaderboard.build(folder, tmp_path / "board", required_episodes=N)
     status = {v.path.name: v.status for v in report.verdicts}
-    assert status == {"expert.json": "ok", "partial.json": "ok", "again.json": "ok", "cheater.json": "rejected",
-                      "broken.json": "rejected"}
+    assert status == {"expert.json": "ok", "partial.json": "ok", "again.json": "ok", "method-b.json": "ok",
+                      "cheater.json": "rejected", "broken.json": "rejected"}
     text = report.readme.read_text()
     id_table = text[text.index("## In distribution"):text.index("## Out of distribution")]
     ood_table = text[text.index("## Out of distribution"):text.index("![")]
@@ -150,6 +151,8 @@ def test_the_leaderboard_renders_the_papers_tables_and_the_plot(fingerprints, tm
     assert "| `method-b` (partial) | 60 [23, 88] | 60 [23, 88] | — | — | — | — | — |" in id_table
     assert "| `method-b` (partial) | — | — | — | — | — | — | — |" in ood_table
     assert "| `method-b` (again) | 0 [0, 43] | — |" in id_table  # two files of one policy: told apart
+    # ... and the file named after the policy needs no name: 1/5 on the sixth task only.
+    assert "| `method-b` | — | — | — | — | — | 20 [4, 62] | — |" in id_table and "(method-b)" not in text
     assert "cheater" not in id_table and "foreign seeds" in text and "not readable as JSON" in text
     assert id_table.index("scripted") < id_table.index("method-b")  # best first
     for method in ("act", "rise", "spot", "posedp", "rpdp"):  # the paper's methods, not run: placeholders

@@ -4,6 +4,7 @@
     insertbench leaderboard
     insertbench demos --task USBC-v1 --n 10
     insertbench assets build|check
+    insertbench reproduce --profile quick
     insertbench train posedp|spot   (a command found through an entry point)
 """
 
@@ -17,6 +18,7 @@ import insertbench  # noqa: F401  (registers the ids)
 from insertbench.demos import cli as demos_cli
 from insertbench.geometry import assets_cli
 from insertbench.harness import cli as harness_cli
+from insertbench.reproduce import cli as reproduce_cli
 
 # More subcommands, from any installed package: name -> "module:add_parsers" (pyproject.toml).
 COMMAND_GROUP = "insertbench.commands"
@@ -29,6 +31,7 @@ def main(argv=None) -> int:
     harness_cli.add_parsers(sub)  # eval, leaderboard
     demos_cli.add_parsers(sub)  # demos, plot
     assets_cli.add_parser(sub)  # assets build|check
+    reproduce_cli.add_parsers(sub)  # reproduce
     for command in entry_points(group=COMMAND_GROUP):  # train posedp|spot (torch only when it runs)
         command.load()(sub)
     args = parser.parse_args(argv)

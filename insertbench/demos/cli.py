@@ -36,6 +36,9 @@ def add_parsers(sub) -> None:
     d.add_argument("--compression", default="gzip", choices=("gzip", "lzf", "none"), help="HDF5 filter")
     d.add_argument("--id", default=None, help="dataset id instead of the derived one (one task only)")
     d.add_argument("--overwrite", action="store_true", help="replace an existing dataset of that id")
+    d.add_argument("--resume", action="store_true",
+                   help="continue a killed generation (its finished attempts are kept) and keep the datasets "
+                        "already written with the same settings")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=cmd_demos)
 
@@ -54,13 +57,16 @@ def add_parsers(sub) -> None:
 
 def cmd_demos(args) -> int:
     from insertbench.tasks import resolve_tasks
-    from insertbench.demos.dataset import free_dataset_id, save_dataset
+    from insertbench.demos.dataset import free_dataset_id, save_dataset, saved_with
     from insertbench.demos.generate import DemoConfig, generate_demos
     from insertbench.demos.human_like import HumanLikeConfig
+    from insertbench.demos.journal import AttemptJournal, journal_path
 
     tasks = resolve_tasks(args.task)
     if args.id is not None and len(tasks) != 1:
         raise SystemExit("--id names one dataset: give one --task with it")
+    if args.resume and args.overwrite:
+        raise SystemExit("--resume keeps what exists and --overwrite replaces it: give one of them")
     configs = []
     for task in tasks:  # every argument and dataset id checked before anything is generated
         try:
@@ -68,23 +74,30 @@ def cmd_demos(args) -> int:
                              pose_noise=args.noise, horizon=args.horizon,
                              human_like=None if args.plain else HumanLikeConfig(), keep_failed=args.keep_failed,
                              max_attempts=args.max_attempts)
-            free_dataset_id(cfg, args.id, overwrite=args.overwrite)
+            if args.resume and saved_with(cfg, args.id):
+                print(f"{task}: its dataset exists with these settings: kept")
+                continue
+            # Resuming, a dataset not kept above is unfinished (a save killed before its metadata): replaced.
+            ds_id = free_dataset_id(cfg, args.id, overwrite=args.overwrite or args.resume)
+            journal = AttemptJournal(journal_path(ds_id), cfg) if args.resume else None
         except (ValueError, FileExistsError) as e:
             raise SystemExit(str(e)) from None
-        configs.append(cfg)
-    for task, cfg in zip(tasks, configs):
+        configs.append((task, cfg, journal))
+    for task, cfg, journal in configs:
         t0 = time.perf_counter()
         with _rendering_hint():
-            gen = generate_demos(cfg, progress=not args.quiet)
+            gen = generate_demos(cfg, progress=not args.quiet, journal=journal)
         wall = time.perf_counter() - t0
         n_ok = sum(a.success for a in gen.attempts)
         if n_ok < cfg.n:
             raise SystemExit(f"{task}: only {n_ok} of {cfg.n} demonstrations succeeded in {len(gen.attempts)} "
                              f"attempts; raise --max-attempts")
         try:
-            ds = save_dataset(gen, args.id, compression=args.compression, overwrite=args.overwrite)
+            ds = save_dataset(gen, args.id, compression=args.compression, overwrite=args.overwrite or args.resume)
         except FileExistsError as e:
             raise SystemExit(str(e)) from None
+        if journal is not None:
+            journal.remove()
         size_mb = sum(f.stat().st_size for f in Path(ds.storage.data_path).rglob("*") if f.is_file()) / 1e6
         fails = ", ".join(f"{a.failure_class} (seed {a.seed})" for a in gen.attempts if not a.success) or "none"
         print(f"{ds.id}: {len(gen.demos)} episodes, {ds.total_steps} steps, {size_mb:.1f} MB at "

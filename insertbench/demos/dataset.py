@@ -82,6 +82,22 @@ def free_dataset_id(cfg, dataset_id_: str | None = None, overwrite: bool = False
     return ds_id
 
 
+def saved_with(cfg, dataset_id_: str | None = None) -> bool:
+    """Whether the dataset ``cfg`` is saved under exists, complete, and was generated with
+    ``cfg``'s settings (True), or does not exist or was not finished (False: a save killed
+    before its metadata); ValueError if it exists with other settings."""
+    import minari
+
+    ds_id = dataset_id_ or dataset_id(cfg.env_id, cfg.obs_mode, cfg.noise_profile, cfg.split, cfg.n)
+    meta = minari.storage.get_dataset_path(ds_id) / "data" / "metadata.json"
+    if not meta.is_file() or METADATA_KEY not in json.loads(meta.read_text()):
+        return False
+    then = load_metadata(ds_id)["generator"]
+    if then != json.loads(json.dumps(cfg.to_dict())):
+        raise ValueError(f"dataset {ds_id} exists with other generator settings: pass --overwrite to replace it")
+    return True
+
+
 def save_dataset(generated: Generated, dataset_id_: str | None = None, compression: str = "gzip",
                  overwrite: bool = False):
     """Write ``generated`` as a Minari dataset (under ``MINARI_DATASETS_PATH``) and return it."""

@@ -108,25 +108,35 @@ def make_actor(config: DemoConfig, env: gym.Env, seed: int):
     return HumanLikeExpert(base.control_hz, base.task_spec, seed, config.human_like, config.expert)
 
 
-def generate_demos(config: DemoConfig, env: gym.Env | None = None, progress: bool = False) -> Generated:
+def generate_demos(config: DemoConfig, env: gym.Env | None = None, progress: bool = False,
+                   journal=None) -> Generated:
     """Record attempts until ``config.n`` succeed (or ``attempts_limit`` is reached).
-    ``env`` overrides the env made from the config (tests use a shorter time limit)."""
+    ``env`` overrides the env made from the config (tests use a shorter time limit).
+    ``journal`` (insertbench.demos.journal.AttemptJournal): attempts it holds are taken from
+    it instead of recorded again, and each new one is added to it."""
     env = env if env is not None else make_env(config)
     out = Generated(config=config, demos=[])
     n_ok = 0
+    done = journal.load() if journal is not None else {}
     bar = tqdm(total=config.n, desc=config.env_id.removeprefix("InsertBench/"), unit="demo", disable=not progress)
     for k in range(config.attempts_limit):
         if n_ok == config.n:
             break
         seed = config.seed + k
-        t0 = time.perf_counter()
-        demo = record_episode(env, make_actor(config, env, seed), seed, config.split, config.horizon)
-        out.attempts.append(Attempt(seed, demo.success, demo.failure_class, demo.n_steps, demo.n_searches,
-                                    time.perf_counter() - t0))
-        if demo.success:
+        if k in done:
+            attempt, demo = done[k]
+        else:
+            t0 = time.perf_counter()
+            demo = record_episode(env, make_actor(config, env, seed), seed, config.split, config.horizon)
+            attempt = Attempt(seed, demo.success, demo.failure_class, demo.n_steps, demo.n_searches,
+                              time.perf_counter() - t0)
+            if journal is not None:
+                journal.append(k, attempt, demo if demo.success or config.keep_failed else None)
+        out.attempts.append(attempt)
+        if demo is not None and demo.success:
             n_ok += 1
             bar.update(1)
-        if demo.success or config.keep_failed:
+        if demo is not None and (demo.success or config.keep_failed):
             out.demos.append(demo)
         bar.set_postfix(failed=out.n_failed)
     bar.close()

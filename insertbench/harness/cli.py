@@ -35,16 +35,32 @@ def add_parsers(sub) -> None:
                     help=f"public seed lists, or salted ones (salt from ${SALT_ENV}) for verification")
     ev.add_argument("--max-steps", type=int, default=None,
                     help="stop every episode after this many steps (smoke tests; the leaderboard rejects it)")
+    add_backend_arguments(ev)
     ev.add_argument("--quiet", action="store_true", help="no progress bar")
     ev.set_defaults(func=cmd_eval)
 
     lb = sub.add_parser("leaderboard", help="check leaderboard/results/*.json and render the leaderboard",
                         description="Validate every results file and write README.md and success_vs_clearance.png.")
-    lb.add_argument("--results", default="leaderboard/results", help="folder of results files")
-    lb.add_argument("--out-dir", default="leaderboard", help="where README.md and the PNG go")
+    lb.add_argument("--results", default="leaderboard/results",
+                    help="folder of results files, or the --out folder of `insertbench reproduce` (then an unranked "
+                         "view of its results/, written into it)")
+    lb.add_argument("--out-dir", default=None,
+                    help="where README.md and the PNG go (default: leaderboard, or the reproduction's folder)")
     lb.add_argument("--episodes", type=int, default=None,
                     help="episodes required per task and split (default: the protocol's 100)")
     lb.set_defaults(func=cmd_leaderboard)
+
+
+def add_backend_arguments(parser) -> None:
+    """--backend and --address (insertbench.harness.backends), for eval and reproduce."""
+    from insertbench.harness.backends import BACKENDS
+
+    parser.add_argument("--backend", choices=BACKENDS, default="local",
+                        help="where episodes run: local worker processes, or Ray actors (pip install "
+                             "'insertbench[ray]'; docs/harness.md)")
+    parser.add_argument("--address", default=None,
+                        help="the Ray cluster to join (ray start --head prints it); default: a local Ray "
+                             "instance with --workers CPUs")
 
 
 def _json(text: str):
@@ -68,10 +84,10 @@ def cmd_eval(args) -> int:
                             episodes=args.episodes, workers=args.workers, batch_size=args.batch_size,
                             step_timeout_s=args.step_timeout,
                             seeds=args.seeds, max_steps=args.max_steps, out=args.out, resume=args.resume,
-                            progress=not args.quiet)
+                            progress=not args.quiet, backend=args.backend, address=args.address)
         config.validate()
         doc = evaluate(config)
-    except (ValueError, PolicyNotFound, FileNotFoundError) as exc:
+    except (ValueError, PolicyNotFound, FileNotFoundError, ImportError) as exc:
         raise SystemExit(f"insertbench eval: {exc}") from None
     except HarnessError as exc:
         raise SystemExit(f"insertbench eval: {exc}{_kept(args)}") from None
@@ -116,8 +132,20 @@ def format_table(doc: dict) -> str:
 def cmd_leaderboard(args) -> int:
     from insertbench.harness import leaderboard
 
+    from pathlib import Path
+
+    from insertbench.reproduce.pipeline import MANIFEST
+
+    folder = Path(args.results)
+    if (folder / MANIFEST).is_file():  # a reproduction: its own episode count, unranked, written beside it
+        manifest = json.loads((folder / MANIFEST).read_text())
+        episodes = args.episodes or manifest["profile"]["episodes"]
+        build = dict(results_dir=folder / "results", out_dir=args.out_dir or folder, required_episodes=episodes,
+                     ranked=False)
+    else:
+        build = dict(results_dir=folder, out_dir=args.out_dir or "leaderboard", required_episodes=args.episodes)
     try:
-        report = leaderboard.build(args.results, args.out_dir, required_episodes=args.episodes)
+        report = leaderboard.build(**build)
     except (ImportError, FileNotFoundError) as exc:
         raise SystemExit(f"insertbench leaderboard: {exc}") from None
     for v in report.verdicts:

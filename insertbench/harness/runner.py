@@ -17,7 +17,8 @@ from tqdm import tqdm
 import insertbench
 from insertbench.harness import loading, results
 from insertbench.harness.episode import EpisodeJob
-from insertbench.harness.pool import HarnessError, WorkerPool
+from insertbench.harness.backends import BACKENDS, Backend, make_backend
+from insertbench.harness.pool import HarnessError
 from insertbench.harness.seeds import SEED_MODES, episode_seeds, salt_digest, salt_from_environment
 from insertbench.harness.worker import WorkerConfig
 from insertbench.tasks import SPLITS, registered_ids
@@ -50,6 +51,8 @@ class EvalConfig:
     out: str | None = None  # results file; None keeps the results in memory only
     resume: bool = False
     progress: bool = True
+    backend: str = "local"  # where the episodes run (insertbench.harness.backends): local | ray
+    address: str | None = None  # the Ray cluster's address (backend "ray"; None: a local Ray instance)
 
     def validate(self) -> None:
         known = registered_ids()
@@ -72,6 +75,10 @@ class EvalConfig:
             raise ValueError(f"seeds must be one of {SEED_MODES}, got {self.seeds!r}")
         if self.max_steps is not None and self.max_steps < 1:
             raise ValueError(f"max_steps must be >= 1 or None, got {self.max_steps}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {BACKENDS}, got {self.backend!r}")
+        if self.address is not None and self.backend != "ray":
+            raise ValueError("address is the Ray cluster's: it needs backend 'ray'")
         if self.resume and self.out is None:
             raise ValueError("resume needs the results file (out) of the run to resume")
         try:
@@ -81,8 +88,9 @@ class EvalConfig:
                              f"got {self.policy_kwargs!r}") from None
 
 
-def evaluate(config: EvalConfig) -> dict:
-    """Run the evaluation and return the results document (also written to ``config.out``)."""
+def evaluate(config: EvalConfig, backend: Backend | None = None) -> dict:
+    """Run the evaluation and return the results document (also written to ``config.out``).
+    The episodes run on ``backend`` (default: the one ``config`` names, made and closed here)."""
     config.validate()
     ref = loading.resolve(config.policy)
     salt = salt_from_environment() if config.seeds == "salted" else None
@@ -136,10 +144,14 @@ def evaluate(config: EvalConfig) -> dict:
                                  policy_kwargs=dict(config.policy_kwargs), step_timeout_s=config.step_timeout_s,
                                  load_timeout_s=config.load_timeout_s, max_steps=config.max_steps,
                                  import_dir=os.getcwd())
+    own = backend is None and bool(jobs)
     try:
         if jobs:
-            WorkerPool(worker_config, config.workers, config.batch_size).run(jobs, on_ready, on_result)
+            backend = backend or make_backend(config.backend, config.workers, config.address)
+            backend.run_episodes(worker_config, jobs, config.batch_size, on_ready, on_result)
     finally:
+        if own and backend is not None:
+            backend.close()
         bar.close()
         if log is not None:
             log.close()

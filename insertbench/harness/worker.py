@@ -88,6 +88,51 @@ def phase_of(shared) -> str:
     return PHASES[int(shared[PHASE])]
 
 
+def build_policy(config: WorkerConfig):
+    """(policy, its declared observations, the meta the harness records) from the config's
+    factory: what every worker does once, before its first episode (exceptions propagate)."""
+    from insertbench.harness.loading import load_factory
+    from insertbench.harness.protocol import check_policy, is_batched, is_privileged, obs_mode_for
+
+    if config.import_dir is not None and config.import_dir not in sys.path:
+        sys.path.insert(0, config.import_dir)
+    policy = load_factory(config.policy_target)(config.checkpoint, **config.policy_kwargs)
+    observations = check_policy(policy)
+    meta = {"observations": list(observations), "privileged": is_privileged(policy),
+            "obs_mode": obs_mode_for(observations), "batched": is_batched(policy)}
+    return policy, observations, meta
+
+
+class JobRunner:
+    """Runs the jobs a worker is sent (one episode, or a batch of one task) with one env per
+    episode of a batch, kept per task. Shared by the local pool's worker processes and the
+    Ray backend's actors (insertbench.harness.ray_backend), so both run an episode alike."""
+
+    def __init__(self, policy, observations: tuple[str, ...], meta: dict, config: WorkerConfig):
+        self.policy, self.observations, self.meta, self.config = policy, observations, meta, config
+        self.envs: dict[str, list] = {}  # per task, as many envs as the largest batch of it so far
+
+    def run(self, jobs: list, watch, on_done) -> None:
+        """Run ``jobs``, ``on_done(record)`` per episode; a batch's failure raises
+        ``insertbench.harness.episode.BatchError`` (its unended episodes are rerun unbatched)."""
+        import gymnasium as gym
+
+        import insertbench  # noqa: F401  (registers the ids)
+        from insertbench.harness.episode import run_batch, run_episode
+
+        watch.progress(Progress())  # no stale numbers if this episode dies before its first step
+        task_envs = self.envs.setdefault(jobs[0].env_id, [])
+        while len(task_envs) < len(jobs):
+            task_envs.append(gym.make(jobs[0].env_id, obs_mode=self.meta["obs_mode"], disable_env_checker=True))
+        privileged = self.meta["privileged"]
+        if len(jobs) == 1:
+            on_done(run_episode(task_envs[0], self.policy, jobs[0], self.observations, privileged,
+                                max_steps=self.config.max_steps, watch=watch, exits_fail_episode=True))
+            return
+        run_batch(task_envs[:len(jobs)], self.policy, jobs, self.observations, privileged, on_done=on_done,
+                  max_steps=self.config.max_steps, watch=watch)
+
+
 def worker_main(conn, shared, config: WorkerConfig) -> None:
     """Entry point of a worker process: messages to the harness are ("ready", meta),
     ("done", record) per episode, ("batch_failed", (keys of the episodes not ended, message)),
@@ -99,30 +144,18 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     watch = SharedWatch(shared, config)
     try:
-        from insertbench.harness.loading import load_factory
-        from insertbench.harness.protocol import check_policy, is_batched, is_privileged, obs_mode_for
-
-        if config.import_dir is not None and config.import_dir not in sys.path:
-            sys.path.insert(0, config.import_dir)
         watch.begin("load")
-        policy = load_factory(config.policy_target)(config.checkpoint, **config.policy_kwargs)
-        observations = check_policy(policy)
+        policy, observations, meta = build_policy(config)
         watch.end()
     except Exception:
         conn.send(("load_error", traceback.format_exc()))
         return
-    _torch_single_thread()
-    privileged = is_privileged(policy)
-    meta = {"observations": list(observations), "privileged": privileged, "obs_mode": obs_mode_for(observations),
-            "batched": is_batched(policy)}
+    torch_single_thread()
     conn.send(("ready", meta))
     try:
-        import gymnasium as gym
+        from insertbench.harness.episode import BatchError
 
-        import insertbench  # noqa: F401  (registers the ids)
-        from insertbench.harness.episode import BatchError, run_batch, run_episode
-
-        envs = {}  # per task, as many envs as the largest batch of it so far
+        runner = JobRunner(policy, observations, meta, config)
         while True:
             try:
                 jobs = conn.recv()
@@ -130,18 +163,8 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
                 return
             if jobs is None:
                 return
-            watch.progress(Progress())  # no stale numbers if this episode dies before its first step
-            task_envs = envs.setdefault(jobs[0].env_id, [])
-            while len(task_envs) < len(jobs):
-                task_envs.append(gym.make(jobs[0].env_id, obs_mode=meta["obs_mode"], disable_env_checker=True))
-            if len(jobs) == 1:
-                conn.send(("done", run_episode(task_envs[0], policy, jobs[0], observations, privileged,
-                                               max_steps=config.max_steps, watch=watch,
-                                               exits_fail_episode=True)))
-                continue
             try:
-                run_batch(task_envs[:len(jobs)], policy, jobs, observations, privileged,
-                          on_done=lambda rec: conn.send(("done", rec)), max_steps=config.max_steps, watch=watch)
+                runner.run(jobs, watch, lambda rec: conn.send(("done", rec)))
             except BatchError as exc:
                 conn.send(("batch_failed", ([job.key for job in exc.jobs], str(exc)[:2000])))
     except (BrokenPipeError, EOFError):
@@ -152,7 +175,7 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
         conn.send(("error", traceback.format_exc()))
 
 
-def _torch_single_thread() -> None:
+def torch_single_thread() -> None:
     torch = sys.modules.get("torch")
     if torch is None:
         return

@@ -34,7 +34,7 @@ def save_checkpoint(path: str | Path, model: PoseDiffusionModel, normalizer: Pos
     path.parent.mkdir(parents=True, exist_ok=True)
     tensors = {k: v.detach().contiguous() for k, v in model.state_dict().items()}
     # Written aside and renamed: a run killed while saving leaves no half-written checkpoint
-    # (policies/reproduce.sh keeps a checkpoint that exists).
+    # (insertbench reproduce keeps a checkpoint that exists).
     partial = path.with_name(path.name + ".partial")
     save_file(tensors, str(partial), metadata={"insertbench": text})
     os.replace(partial, path)

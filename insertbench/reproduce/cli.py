@@ -1,0 +1,67 @@
+"""``insertbench reproduce``: the paper's Tables I-IV from one command (docs/reproduce.md)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from insertbench.harness.runner import default_workers
+
+
+def add_parsers(sub) -> None:
+    from insertbench.harness.cli import add_backend_arguments
+    from insertbench.reproduce.profiles import PROFILES
+
+    r = sub.add_parser("reproduce", help="demonstrations, training, evaluation and Tables I-IV for every method "
+                                         "with a training recipe (docs/reproduce.md)",
+                       description="Run demonstrations -> training -> evaluation -> tables into --out; every "
+                                   "stage resumes after a kill (--resume).")
+    r.add_argument("--profile", choices=sorted(PROFILES), default="quick",
+                   help="quick: 3 tasks, fewer training steps, 20 episodes per cell; full: the protocol")
+    r.add_argument("--methods", default="", help="comma-separated methods (default: every registered recipe)")
+    r.add_argument("--tasks", default=None, help="'all' or comma-separated ids instead of the profile's")
+    r.add_argument("--out", default="reproduction", help="folder of the run (default %(default)s)")
+    r.add_argument("--resume", action="store_true", help="continue the run in --out")
+    r.add_argument("--workers", type=int, default=default_workers(),
+                   help="parallel trainings / demonstrations / episode workers (default %(default)s)")
+    r.add_argument("--demos", type=int, default=None, help="demonstrations per task instead of the profile's")
+    r.add_argument("--steps", type=int, default=None, help="training steps for every method instead of the recipes'")
+    r.add_argument("--episodes", type=int, default=None, help="episodes per task and split instead of the profile's")
+    r.add_argument("--max-steps", type=int, default=None, help="cut every episode (smoke runs only)")
+    r.add_argument("--list", action="store_true", help="list the registered recipes and profiles, and exit")
+    add_backend_arguments(r)
+    r.add_argument("--quiet", action="store_true", help="no progress display")
+    r.set_defaults(func=cmd_reproduce)
+
+
+def cmd_reproduce(args) -> int:
+    from insertbench.harness.pool import HarnessError
+    from insertbench.reproduce.pipeline import ReproduceConfig, ReproduceError, reproduce
+    from insertbench.reproduce.profiles import PROFILES
+    from insertbench.reproduce.recipes import load_recipes
+    from insertbench.tasks import resolve_tasks
+
+    if args.list:
+        for method, recipe in load_recipes().items():
+            print(f"{method:10s} steps {recipe.steps}  paper rows {recipe.paper_rows}  {recipe.description}")
+        for name, p in PROFILES.items():
+            print(f"profile {name}: {len(p.tasks)} tasks, {p.demos} demos, {p.episodes} episodes per cell; {p.note}")
+        return 0
+    try:
+        profile = PROFILES[args.profile]
+        changes = {k: v for k, v in (("demos", args.demos), ("steps", args.steps), ("episodes", args.episodes),
+                                     ("max_steps", args.max_steps)) if v is not None}
+        if args.tasks is not None:
+            changes["tasks"] = tuple(resolve_tasks(args.tasks))
+        if changes:
+            note = f"the {profile.name} profile with {', '.join(f'{k} {v}' for k, v in sorted(changes.items()))}"
+            profile = dataclasses.replace(profile, custom=True, note=note, **changes)
+        methods = tuple(m for m in args.methods.split(",") if m)
+        tables = reproduce(ReproduceConfig(out=args.out, profile=profile, methods=methods, workers=args.workers,
+                                           backend=args.backend, address=args.address, resume=args.resume,
+                                           progress=not args.quiet))
+    except (ValueError, FileNotFoundError, ImportError, ReproduceError, HarnessError) as exc:
+        raise SystemExit(f"insertbench reproduce: {exc}") from None
+    except KeyboardInterrupt:
+        raise SystemExit(f"insertbench reproduce: interrupted; continue with the same command and --resume") from None
+    print(f"tables: {tables}")
+    return 0

@@ -1,0 +1,267 @@
+"""``reproduce(ReproduceConfig)``: demonstrations -> training -> evaluation -> tables, into
+one folder, every stage resumable after a kill and none redone once finished.
+
+    DIR/reproduce.json          the run's profile, methods and recipes (a resume must match)
+    DIR/datasets/               the demonstrations (MINARI_DATASETS_PATH of every stage)
+    DIR/checkpoints/<method>/   one checkpoint per task (<Task>.safetensors)
+    DIR/results/<method>.json   one results file per method (insertbench eval's)
+    DIR/tables.md               Tables I-IV, "ours [Wilson 95 %] / paper" (insertbench.reproduce.tables)
+    DIR/README.md, DIR/success_vs_clearance.png   the unranked leaderboard view of results/
+    DIR/timings.json            wall seconds of every unit of work
+
+Each stage reuses its command's own resumption: ``insertbench demos --resume`` (finished
+attempts kept, a finished dataset kept), ``insertbench train ... --resume`` (the state of
+every 200 steps; a checkpoint already there is never retrained), and ``evaluate`` with
+``resume`` (the episode log; a finished results file is returned as it is). Demonstrations
+and trainings run as commands on the backend (one CPU each, as many at a time as there are
+workers); evaluations run their episodes on it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from gymnasium.envs.registration import parse_env_id
+
+import insertbench
+from insertbench.harness import results as results_io
+from insertbench.harness.backends import Backend, Command, make_backend
+from insertbench.harness.runner import EvalConfig, default_workers, evaluate
+from insertbench.reproduce.profiles import Profile
+from insertbench.reproduce.progress import Progress
+from insertbench.reproduce.recipes import Recipe, load_recipes
+from insertbench.reproduce.tables import render_tables
+
+MANIFEST, TABLES_MD, TIMINGS = "reproduce.json", "tables.md", "timings.json"
+ATTEMPTS_PER_DEMO = 1.2  # the expert's attempts per kept demonstration, for the estimate (failures)
+
+
+class ReproduceError(RuntimeError):
+    pass
+
+
+@dataclass(frozen=True)
+class ReproduceConfig:
+    out: Path
+    profile: Profile
+    methods: tuple[str, ...] = ()  # () : every registered recipe
+    workers: int = field(default_factory=default_workers)
+    backend: str = "local"
+    address: str | None = None
+    resume: bool = False
+    progress: bool = True
+
+
+def task_name(env_id: str) -> str:
+    return parse_env_id(env_id)[1]
+
+
+def manifest_for(config: ReproduceConfig, recipes: dict[str, Recipe]) -> dict:
+    return {"insertbench_version": insertbench.__version__, "profile": config.profile.to_dict(),
+            "methods": list(recipes), "recipes": {m: r.to_dict() for m, r in recipes.items()}}
+
+
+def select_recipes(methods: tuple[str, ...], available: dict[str, Recipe] | None = None) -> dict[str, Recipe]:
+    available = load_recipes() if available is None else available
+    if not methods:
+        return available
+    unknown = [m for m in methods if m not in available]
+    if unknown:
+        raise ValueError(f"no training recipe for {', '.join(unknown)}; registered: {', '.join(available) or 'none'}")
+    return {m: available[m] for m in methods}
+
+
+def reproduce(config: ReproduceConfig, recipes: dict[str, Recipe] | None = None) -> Path:
+    """Run (or continue) the reproduction; returns the path of tables.md."""
+    recipes = select_recipes(config.methods, recipes)
+    if not recipes:
+        raise ValueError("no method to reproduce: no training recipe is registered (entry points insertbench.recipes)")
+    for recipe in recipes.values():
+        if config.profile.steps is None:
+            recipe.steps_for(config.profile.name)  # every recipe has this profile's steps
+    out = Path(config.out)
+    manifest = manifest_for(config, recipes)
+    _open_folder(out, manifest, config.resume)
+    run = _Run(config, recipes, out)
+    backend = make_backend(config.backend, config.workers, config.address)
+    try:
+        run.demos(backend)
+        run.train(backend)
+        run.evaluate(backend)
+    finally:
+        backend.close()
+    return run.tables(manifest)
+
+
+def _open_folder(out: Path, manifest: dict, resume: bool) -> None:
+    path = out / MANIFEST
+    if path.exists():
+        if not resume:
+            raise ReproduceError(f"{out} holds a reproduction: continue it with --resume, or choose another --out")
+        then = json.loads(path.read_text())
+        if then != manifest:
+            diff = [k for k in manifest if then.get(k) != manifest[k]]
+            raise ReproduceError(f"cannot resume {out}: its {', '.join(diff)} differ from this run's "
+                                 "(same profile, methods and recipes, or another --out)")
+        return
+    if out.exists() and any(out.iterdir()) and not resume:
+        raise ReproduceError(f"{out} exists and is not empty: choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    results_io.write_json_atomic(path, manifest)
+
+
+class _Run:
+    def __init__(self, config: ReproduceConfig, recipes: dict[str, Recipe], out: Path):
+        self.config, self.recipes, self.out, self.profile = config, recipes, out, config.profile
+        self.progress = Progress(enabled=config.progress)
+        self.datasets = out / "datasets"
+        self.env = {"MINARI_DATASETS_PATH": str(self.datasets.resolve())}
+        self.timings = self._load_timings()
+        p, n_rec = self.profile, len(recipes)
+        obs_modes = {r.dataset.obs_mode for r in recipes.values() if r.dataset is not None}
+        self.progress.plan("demos", len(obs_modes) * len(p.tasks), len(obs_modes) * len(p.tasks) * p.demos
+                           * ATTEMPTS_PER_DEMO, config.workers)
+        self.progress.plan("train", n_rec * len(p.tasks), sum(self._steps(r) for r in recipes.values()) * len(p.tasks),
+                           config.workers)
+        self.progress.plan("eval", n_rec, n_rec * len(p.tasks) * len(p.splits) * p.episodes, config.workers)
+        self.progress.plan("tables", 1, 0, 1)
+
+    # ------------------------------------------------------------------ stages
+    def demos(self, backend: Backend) -> None:
+        from insertbench.demos.dataset import saved_with
+
+        obs_modes = sorted({r.dataset.obs_mode for r in self.recipes.values() if r.dataset is not None})
+        commands = []
+        for obs in obs_modes:
+            for task in self.profile.tasks:
+                label = f"{task_name(task)} ({obs}, {self.profile.demos} demos)"
+                units = self.profile.demos * ATTEMPTS_PER_DEMO
+                with _environ(self.env):
+                    done = saved_with(self._demo_config(task, obs))
+                if done:
+                    self.progress.skip("demos", label, units)
+                    continue
+                commands.append((Command(label, ("-m", "insertbench", "demos", "--task", task, "--n",
+                                                 str(self.profile.demos), "--obs", obs, "--resume", "--quiet"),
+                                         env=self.env), units))
+        self._run_commands(backend, "demos", commands)
+
+    def train(self, backend: Backend) -> None:
+        from insertbench.demos.dataset import dataset_id
+
+        commands = []
+        for recipe in self.recipes.values():
+            for task in self.profile.tasks:
+                out = self.checkpoint_dir(recipe) / f"{task_name(task)}{recipe.checkpoint_suffix}"
+                label, steps = f"{recipe.method} {task_name(task)} ({self._steps(recipe)} steps)", self._steps(recipe)
+                if out.exists():
+                    self.progress.skip("train", label, steps)
+                    continue
+                out.parent.mkdir(parents=True, exist_ok=True)
+                ds = None if recipe.dataset is None else dataset_id(task, recipe.dataset.obs_mode, n=self.profile.demos)
+                argv = ("-m", "insertbench", *recipe.train_argv(task=task, dataset=ds, steps=steps, out=str(out)))
+                commands.append((Command(label, argv, env=self.env), steps))
+        self._run_commands(backend, "train", commands)
+
+    def evaluate(self, backend: Backend) -> None:
+        p = self.profile
+        self.progress.start("eval", ", ".join(self.recipes))
+        for recipe in self.recipes.values():
+            out = self.results_path(recipe.method)
+            units = len(p.tasks) * len(p.splits) * p.episodes
+            if out.exists() and not results_io.log_path(out).exists():
+                self.progress.skip("eval", recipe.method, units)
+                continue
+            config = EvalConfig(policy=recipe.method, checkpoint=str(self.checkpoint_dir(recipe)),
+                                policy_kwargs=dict(recipe.policy_kwargs), tasks=p.tasks, splits=p.splits,
+                                episodes=p.episodes, workers=self.config.workers, max_steps=p.max_steps,
+                                out=str(out), resume=True, progress=self.config.progress,
+                                backend=self.config.backend, address=self.config.address)
+            with _environ(self.env), _Timer() as t:
+                evaluate(config, backend=backend)
+            self._record_timing("eval", recipe.method, t.seconds)
+            self.progress.done("eval", recipe.method, units, t.seconds)
+        self.progress.finish("eval")
+
+    def tables(self, manifest: dict) -> Path:
+        from insertbench.harness import leaderboard
+
+        self.progress.start("tables")
+        docs = {m: results_io.load(self.results_path(m)) for m in self.recipes}
+        path = self.out / TABLES_MD
+        path.write_text(render_tables(docs, manifest))
+        leaderboard.build(self.out / "results", self.out, required_episodes=self.profile.episodes, ranked=False)
+        self.progress.finish("tables")
+        return path
+
+    # ----------------------------------------------------------------- helpers
+    def checkpoint_dir(self, recipe: Recipe) -> Path:
+        return self.out / "checkpoints" / recipe.method
+
+    def results_path(self, method: str) -> Path:
+        return self.out / "results" / f"{method}.json"
+
+    def _steps(self, recipe: Recipe) -> int:
+        return self.profile.steps if self.profile.steps is not None else recipe.steps_for(self.profile.name)
+
+    def _demo_config(self, task: str, obs: str):
+        from insertbench.demos.generate import DemoConfig
+
+        return DemoConfig(task, n=self.profile.demos, obs_mode=obs)  # the defaults of `insertbench demos`
+
+    def _run_commands(self, backend: Backend, stage: str, commands: list) -> None:
+        self.progress.start(stage, ", ".join(c.label for c, _ in commands[: self.config.workers]) or "nothing to run")
+        units = {c: u for c, u in commands}
+
+        def on_done(cmd: Command, result) -> None:
+            if result.returncode != 0:
+                raise ReproduceError(f"{stage} {cmd.label} failed (exit code {result.returncode}); rerun with "
+                                     f"--resume to continue. Its output ends:\n{result.output_tail}")
+            self._record_timing(stage, cmd.label, result.seconds)
+            self.progress.done(stage, cmd.label, units[cmd], result.seconds)
+
+        if commands:
+            backend.run_commands([c for c, _ in commands], on_done)
+        self.progress.finish(stage)
+
+    def _load_timings(self) -> dict:
+        path = self.out / TIMINGS
+        return json.loads(path.read_text()) if path.exists() else {}
+
+    def _record_timing(self, stage: str, item: str, seconds: float) -> None:
+        self.timings.setdefault(stage, {})[item] = round(seconds, 1)
+        results_io.write_json_atomic(self.out / TIMINGS, self.timings)
+
+
+class _environ:
+    """Set environment variables for a block (the stages' MINARI_DATASETS_PATH)."""
+
+    def __init__(self, values: dict):
+        self.values, self.saved = values, {}
+
+    def __enter__(self):
+        self.saved = {k: os.environ.get(k) for k in self.values}
+        os.environ.update(self.values)
+
+    def __exit__(self, *exc):
+        for k, v in self.saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+class _Timer:
+    def __enter__(self):
+        import time
+
+        self._t0 = time.monotonic()
+        return self
+
+    def __exit__(self, *exc):
+        import time
+
+        self.seconds = time.monotonic() - self._t0

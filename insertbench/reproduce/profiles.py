@@ -1,0 +1,59 @@
+"""Reproduction profiles: how much of the paper's protocol ``insertbench reproduce`` runs.
+
+- ``full``: the protocol of the leaderboard (docs/protocol.md): all six tasks, 10
+  demonstrations per task, each recipe's full training, 100 episodes per task and split
+  (``id`` and ``ood``) on the public seeds.
+- ``quick``: three tasks spanning the clearances (Plug, MetalPart 0.08 mm, USB-C), the same
+  10 demonstrations, each recipe's ``quick`` training (fewer steps: its numbers are biased
+  low, not only less certain), 20 episodes per cell (a Wilson 95 % interval about ±20
+  points wide at 50 %). Its tables say so.
+
+A profile can be changed field by field (``dataclasses.replace``; the command's
+``--tasks``, ``--demos``, ``--steps``, ``--episodes``, ``--max-steps``); the run's
+``reproduce.json`` records the profile it ran, and a changed one is marked custom.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+from insertbench.tasks import SPLITS, registered_ids
+
+
+@dataclass(frozen=True)
+class Profile:
+    name: str  # the recipes' steps are looked up by this name (Recipe.steps)
+    tasks: tuple[str, ...]
+    demos: int  # successful demonstrations per task
+    episodes: int  # per task and split
+    splits: tuple[str, ...] = ("id", "ood")
+    steps: int | None = None  # training steps for every method; None: each recipe's for ``name``
+    max_steps: int | None = None  # cut every episode (smoke runs; the leaderboard rejects such files)
+    custom: bool = False  # changed from the named profile
+    note: str = ""
+
+    def __post_init__(self):
+        known = registered_ids()
+        bad = [t for t in self.tasks if t not in known]
+        if bad or not self.tasks or len(set(self.tasks)) != len(self.tasks):
+            raise ValueError(f"profile {self.name}: tasks must be distinct registered ids, got {self.tasks}")
+        if self.demos < 1 or self.episodes < 1:
+            raise ValueError(f"profile {self.name}: demos and episodes must be >= 1")
+        if not self.splits or any(s not in SPLITS for s in self.splits):
+            raise ValueError(f"profile {self.name}: splits must be a subset of {SPLITS}")
+        if self.steps is not None and self.steps < 1 or self.max_steps is not None and self.max_steps < 1:
+            raise ValueError(f"profile {self.name}: steps and max_steps must be >= 1 or None")
+
+    def to_dict(self) -> dict:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
+
+
+QUICK_TASKS = ("InsertBench/Plug-v1", "InsertBench/MetalPart-0.08mm-v1", "InsertBench/USBC-v1")
+
+PROFILES = {
+    "full": Profile("full", tuple(registered_ids()), demos=10, episodes=100,
+                    note="the paper's protocol as the leaderboard uses it"),
+    "quick": Profile("quick", QUICK_TASKS, demos=10, episodes=20,
+                     note="a reduced protocol: 3 tasks, 20 episodes per cell (intervals about ±20 points wide), "
+                          "and fewer training steps, which bias the success rates low"),
+}

@@ -1,0 +1,106 @@
+"""The progress display of ``insertbench reproduce``: one line per event (a stage starts, a
+unit of work ends) with what runs, done / total, and the estimated time left, for the
+stage and for the whole run.
+
+The estimate starts from measured costs per unit of work (``UNIT_COST_S``, CPU-seconds on
+the 2-core development machine) divided by the parallel workers, and follows the run:
+once units of a stage have finished, the rest of the stage, and the stages after it, are
+scaled by how fast the finished units went against their estimate.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass, field
+
+# CPU-seconds per unit of work, measured here (docs/reproduce.md, "Cost"): a demonstration
+# attempt of the human-like expert on tasks v1 (36 expert episodes took about 330 CPU-s,
+# README), a training step of the cpu-size U-Net at batch 80 on one thread (docs/policies.md),
+# and an evaluation episode of PoseDP / SPOT-style (leaderboard/archive/v0: 11-27 s, mean
+# about 14 s with 2 workers).
+UNIT_COST_S = {"demos": 9.2, "train": 0.28, "eval": 14.0}
+STAGES = ("demos", "train", "eval", "tables")
+
+
+@dataclass
+class _Stage:
+    name: str
+    total_units: float = 0.0  # in cost units (attempts, steps, episodes)
+    done_units: float = 0.0
+    parallel: int = 1
+    started: float | None = None
+    elapsed: float = 0.0
+    items_total: int = 0
+    items_done: int = 0
+
+    def estimate_s(self, units: float) -> float:
+        return units * UNIT_COST_S.get(self.name, 0.0) / self.parallel
+
+
+@dataclass
+class Progress:
+    enabled: bool = True
+    stream: object = field(default_factory=lambda: sys.stderr)
+    stages: dict = field(default_factory=lambda: {name: _Stage(name) for name in STAGES})
+
+    def plan(self, stage: str, items: int, units: float, parallel: int) -> None:
+        s = self.stages[stage]
+        s.items_total, s.total_units, s.parallel = items, units, max(1, parallel)
+
+    def start(self, stage: str, running: str = "") -> None:
+        s = self.stages[stage]
+        s.started = time.monotonic()
+        self._say(stage, f"start{': ' + running if running else ''}")
+
+    def done(self, stage: str, item: str, units: float, seconds: float | None = None) -> None:
+        s = self.stages[stage]
+        s.items_done += 1
+        s.done_units += units
+        s.elapsed = time.monotonic() - (s.started or time.monotonic())
+        took = f" in {_fmt(seconds)}" if seconds is not None else ""
+        self._say(stage, f"{item} done{took}")
+
+    def skip(self, stage: str, item: str, units: float) -> None:
+        """A unit found finished by an earlier run (never redone)."""
+        s = self.stages[stage]
+        s.items_done += 1
+        s.items_total = max(s.items_total, s.items_done)
+        s.total_units -= units
+        s.total_units = max(s.total_units, s.done_units)
+        self._say(stage, f"{item} already done: kept")
+
+    def finish(self, stage: str) -> None:
+        s = self.stages[stage]
+        s.elapsed = time.monotonic() - (s.started or time.monotonic())
+        self._say(stage, f"finished in {_fmt(s.elapsed)}")
+
+    def speed(self) -> float:
+        """Measured / estimated time of the work finished so far (1 before any)."""
+        est = sum(s.estimate_s(s.done_units) for s in self.stages.values())
+        took = sum(s.elapsed for s in self.stages.values() if s.done_units)
+        return took / est if est > 0 and took > 0 else 1.0
+
+    def left_s(self, stage: str | None = None) -> float:
+        ratio = self.speed()
+        names = [stage] if stage else list(STAGES)
+        return sum(ratio * s.estimate_s(max(0.0, s.total_units - s.done_units))
+                   for s in (self.stages[n] for n in names))
+
+    def _say(self, stage: str, what: str) -> None:
+        if not self.enabled:
+            return
+        s = self.stages[stage]
+        n = STAGES.index(stage) + 1
+        counts = f" {s.items_done}/{s.items_total}" if s.items_total else ""
+        print(f"[{n}/{len(STAGES)} {stage}{counts}] {what} · left: stage ~{_fmt(self.left_s(stage))}, "
+              f"all ~{_fmt(self.left_s())}", file=self.stream, flush=True)
+
+
+def _fmt(seconds: float) -> str:
+    seconds = max(0.0, seconds)
+    if seconds < 90:
+        return f"{seconds:.0f} s"
+    if seconds < 5400:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"

@@ -1,0 +1,16 @@
+"""PoseDP's training recipe for ``insertbench reproduce`` (entry point ``posedp`` in
+``insertbench.recipes``): 3000 steps (``full``, as the leaderboard's checkpoints) or 1000
+(``quick``) of ``insertbench train posedp`` per task at the ``cpu`` size, seed 0, one torch
+thread, on the task's demonstrations. Kept free of torch so that listing recipes is cheap."""
+
+from insertbench.reproduce.recipes import DatasetSpec, Recipe
+
+RECIPE = Recipe(
+    method="posedp",
+    train=("train", "posedp", "--dataset", "{dataset}", "--steps", "{steps}", "--out", "{out}",
+           "--size", "cpu", "--seed", "0", "--threads", "1", "--resume", "--quiet"),
+    steps={"full": 3000, "quick": 1000},
+    dataset=DatasetSpec(obs_mode="pose"),
+    paper_rows={"I": "PoseDP", "II": "PoseDP", "III": "PoseDP w/ DPE", "IV": "PoseDP w/ DPE"},
+    description="PoseDP: pose diffusion policy with the disentangled pose encoder (docs/policies.md)",
+)

@@ -1,0 +1,39 @@
+"""tables.md cells: "ours [Wilson 95 %] / paper" for the rows a recipe claims, "—" for rows
+and tasks not run, and rows of their own for methods the paper does not have."""
+
+from insertbench.harness.summary import wilson_interval
+from insertbench.reproduce.tables import render_tables
+
+PLUG, USBC = "InsertBench/Plug-v1", "InsertBench/USBC-v1"
+
+
+def _doc(method, cells):
+    summary = [{"env_id": t, "split": s, "episodes": n, "successes": k, "success_rate": k / n,
+                "ci95": list(wilson_interval(k, n))} for (t, s), (k, n) in cells.items()]
+    return {"summary": summary, "episodes": [None] * sum(n for _, n in cells.values()),
+            "policy": {"target": f"pkg:{method}", "checkpoint_sha256": "ab" * 32}}
+
+
+def _manifest(recipes):
+    profile = {"name": "quick", "custom": False, "note": "a note", "episodes": 20, "demos": 10,
+               "tasks": [PLUG, USBC], "max_steps": None}
+    return {"profile": profile, "recipes": {m: {"paper_rows": rows} for m, rows in recipes.items()}}
+
+
+def test_cells_pair_ours_with_the_papers():
+    docs = {"posedp": _doc("posedp", {(PLUG, "id"): (17, 20), (USBC, "id"): (3, 20), (PLUG, "ood"): (20, 20),
+                                      (USBC, "ood"): (0, 20)}),
+            "sb3": _doc("sb3", {(PLUG, "id"): (1, 20), (USBC, "id"): (0, 20)})}
+    text = render_tables(docs, _manifest({"posedp": {"I": "PoseDP", "II": "PoseDP", "III": "PoseDP w/ DPE"},
+                                          "sb3": {}}))
+    lo, hi = wilson_interval(17, 20)
+    pooled = wilson_interval(20, 40)
+    assert (f"| PoseDP (`posedp`) | 85 [{100 * lo:.0f}, {100 * hi:.0f}] / 100 | — / 100 | — / 90 | — / 100 | — / 70 | "
+            f"15 [5, 36] / 30 | 50 [{100 * pooled[0]:.0f}, {100 * pooled[1]:.0f}] / 81.7 |") in text
+    assert "| PoseDP (`posedp`) | 100 [84, 100] / 90 |" in text  # Table II, ood
+    assert "| PoseDP w/ DPE (`posedp`) | 85 [" in text  # Table III
+    assert "| PoseDP w/ DPE (no recipe) | — / 90 |" in text  # Table IV: not claimed by the recipe
+    assert "| RPDP (no recipe) | — / 100 | — / 100 | — / 90 | — / 90 | — / 70 | — / 100 | — / 91.7 |" in text
+    assert "| `sb3` (not in the paper) | 5 [" in text and text.count("`sb3` (not in the paper)") == 2  # I and II
+    assert "| `sb3` (not in the paper) | — / — |" in text  # no ood run: ours and the paper's both empty
+    assert "Not the protocol" in text  # a quick run says its intervals are wide and its numbers low

@@ -14,7 +14,8 @@ A backend has two jobs:
 Two backends: ``local`` (``LocalBackend``: the process pool of insertbench.harness.pool, and
 subprocesses on this machine) and ``ray`` (insertbench.harness.ray_backend: Ray actors and
 tasks on a Ray cluster; the ``ray`` extra). Both give bit-identical episode records, apart
-from the timings (``TIMING_FIELDS``), for the same seeds.
+from the timings (``TIMING_FIELDS``), for the same seeds. ``insertbench.harness.runner.make_backend``
+makes one by name.
 """
 
 from __future__ import annotations
@@ -126,19 +127,3 @@ class _TempOutput:
         text = self.file.read()
         self.file.close()
         return text[-OUTPUT_TAIL:]
-
-
-def make_backend(name: str, workers: int, address: str | None = None) -> Backend:
-    """The backend ``name`` (``BACKENDS``); ``address`` is the Ray cluster's (None: a local
-    Ray instance with ``workers`` CPUs)."""
-    if name == "local":
-        if address is not None:
-            raise ValueError("--address is the Ray cluster's: it needs --backend ray")
-        return LocalBackend(workers)
-    if name == "ray":
-        try:
-            from insertbench.harness.ray_backend import RayBackend
-        except ImportError as exc:
-            raise ImportError(f"the ray backend needs Ray ({exc}): pip install 'insertbench[ray]'") from None
-        return RayBackend(workers, address)
-    raise ValueError(f"unknown backend {name!r}; known: {', '.join(BACKENDS)}")

@@ -134,11 +134,10 @@ def cmd_leaderboard(args) -> int:
 
     from pathlib import Path
 
-    from insertbench.reproduce.pipeline import MANIFEST
-
     folder = Path(args.results)
-    if (folder / MANIFEST).is_file():  # a reproduction: its own episode count, unranked, written beside it
-        manifest = json.loads((folder / MANIFEST).read_text())
+    manifest_path = folder / leaderboard.REPRODUCTION_MANIFEST
+    if manifest_path.is_file():  # a reproduction: its own episode count, unranked, written beside it
+        manifest = json.loads(manifest_path.read_text())
         episodes = args.episodes or manifest["profile"]["episodes"]
         build = dict(results_dir=folder / "results", out_dir=args.out_dir or folder, required_episodes=episodes,
                      ranked=False)

@@ -38,6 +38,8 @@ from insertbench.tasks import registered_ids
 LEADERBOARD_EPISODES = 100  # per task and split: the protocol
 TABLE_SPLITS = (("id", "In distribution (`id`)"), ("ood", "Out of distribution (`ood`)"))
 README_NAME, PLOT_NAME = "README.md", "success_vs_clearance.png"
+# The file by which `insertbench reproduce`'s folder is known (its profile: the episode count).
+REPRODUCTION_MANIFEST = "reproduce.json"
 PRIVILEGED_MARK, VERIFIED_MARK = "†", "✓"
 
 # The paper's methods, by the policy id their results file would carry: each gets a row,

@@ -17,7 +17,7 @@ from tqdm import tqdm
 import insertbench
 from insertbench.harness import loading, results
 from insertbench.harness.episode import EpisodeJob
-from insertbench.harness.backends import BACKENDS, Backend, make_backend
+from insertbench.harness.backends import BACKENDS, Backend, LocalBackend
 from insertbench.harness.pool import HarnessError
 from insertbench.harness.seeds import SEED_MODES, episode_seeds, salt_digest, salt_from_environment
 from insertbench.harness.worker import WorkerConfig
@@ -160,6 +160,22 @@ def evaluate(config: EvalConfig, backend: Backend | None = None) -> dict:
         results.write_json_atomic(out, doc)
         results.log_path(out).unlink(missing_ok=True)
     return doc
+
+
+def make_backend(name: str, workers: int, address: str | None = None) -> Backend:
+    """The backend ``name`` (``BACKENDS``); ``address`` is the Ray cluster's (None: a local
+    Ray instance with ``workers`` CPUs)."""
+    if name == "local":
+        if address is not None:
+            raise ValueError("--address is the Ray cluster's: it needs --backend ray")
+        return LocalBackend(workers)
+    if name == "ray":
+        try:
+            from insertbench.harness.ray_backend import RayBackend
+        except ImportError as exc:
+            raise ImportError(f"the ray backend needs Ray ({exc}): pip install 'insertbench[ray]'") from None
+        return RayBackend(workers, address)
+    raise ValueError(f"unknown backend {name!r}; known: {', '.join(BACKENDS)}")
 
 
 def _seed_pair(split: str, index: int, salt: str | None) -> tuple[int, int]:

@@ -28,14 +28,15 @@ from gymnasium.envs.registration import parse_env_id
 
 import insertbench
 from insertbench.harness import results as results_io
-from insertbench.harness.backends import Backend, Command, make_backend
-from insertbench.harness.runner import EvalConfig, default_workers, evaluate
+from insertbench.harness.backends import Backend, Command
+from insertbench.harness.leaderboard import REPRODUCTION_MANIFEST as MANIFEST
+from insertbench.harness.runner import EvalConfig, default_workers, evaluate, make_backend
 from insertbench.reproduce.profiles import Profile
 from insertbench.reproduce.progress import Progress
 from insertbench.reproduce.recipes import Recipe, load_recipes
 from insertbench.reproduce.tables import render_tables
 
-MANIFEST, TABLES_MD, TIMINGS = "reproduce.json", "tables.md", "timings.json"
+TABLES_MD, TIMINGS = "tables.md", "timings.json"
 ATTEMPTS_PER_DEMO = 1.2  # the expert's attempts per kept demonstration, for the estimate (failures)
 
 

@@ -86,9 +86,9 @@ def render_tables(results: dict[str, dict], manifest: dict) -> str:
             for method in sorted(set(results) - claimed):
                 out.append(_row(f"`{method}` (not in the paper)", _ours_cells(results[method], split, tasks), None))
         out.append("")
-    out += ["## Files", "", "| method | results file | episodes | policy | checkpoint sha256 |", "|---|---|---|---|---|"]
+    # No checkpoint hashes here: a checkpoint records its training's wall time, so the hash
+    # differs between identical runs (the results files keep it).
+    out += ["## Files", "", "| method | results file | episodes | policy |", "|---|---|---|---|"]
     for method, doc in sorted(results.items()):
-        n = len(doc["episodes"])
-        out.append(f"| `{method}` | `results/{method}.json` | {n} | `{doc['policy']['target']}` | "
-                   f"`{(doc['policy']['checkpoint_sha256'] or DASH)[:16]}` |")
+        out.append(f"| `{method}` | `results/{method}.json` | {len(doc['episodes'])} | `{doc['policy']['target']}` |")
     return "\n".join(out) + "\n"

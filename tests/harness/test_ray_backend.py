@@ -52,3 +52,14 @@ def test_ray_isolates_a_hang_a_crash_and_an_exception(ray_backend):
     assert by_task["Plug-v1"]["steps"] == by_task["MetalPart-0.08mm-v1"]["steps"] == 2
     assert by_task["MetalPart-0.28mm-v1"]["steps"] <= 2  # the progress last polled before the crash
     assert by_task["USBC-v1"]["failure_class"] == "timeout" and by_task["USBC-v1"]["steps"] == 6
+
+
+def test_ray_runs_commands_as_tasks_with_their_environment(ray_backend):
+    from insertbench.harness.backends import Command
+
+    probe = "import os, sys; print(os.environ['PROBE']); sys.exit({})"
+    commands = [Command(f"c{i}", ("-c", probe.format(i)), env={"PROBE": f"value-{i}"}) for i in range(2)]
+    done = {}
+    ray_backend.run_commands(commands, lambda cmd, result: done.setdefault(cmd.label, result))
+    assert done["c0"].returncode == 0 and done["c0"].output_tail.strip() == "value-0"
+    assert done["c1"].returncode == 1 and done["c1"].output_tail.strip() == "value-1"

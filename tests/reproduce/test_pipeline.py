@@ -13,6 +13,7 @@ import pytest
 
 from insertbench.cli import main
 from insertbench.harness import results
+from insertbench.harness.episode import TIMING_FIELDS
 
 pytest.importorskip("torch")
 pytest.importorskip("minari")
@@ -83,3 +84,6 @@ def test_a_reproduction_killed_between_stages_resumes_to_the_same_tables(tiny_ru
     assert main(ARGS + ["--out", str(out), "--resume", "--quiet"]) == 0
     assert checkpoint.stat().st_mtime_ns == trained  # not retrained
     assert (out / "tables.md").read_text() == (tiny_run / "tables.md").read_text()
+    episodes = [results.load(run / "results" / "posedp.json")["episodes"] for run in (out, tiny_run)]
+    untimed = [[{k: v for k, v in e.items() if k not in TIMING_FIELDS} for e in eps] for eps in episodes]
+    assert untimed[0] == untimed[1]  # every episode bit for bit, as an uninterrupted run's

@@ -1,5 +1,5 @@
 """PoseDP's training recipe for ``insertbench reproduce`` (entry point ``posedp`` in
-``insertbench.recipes``): 3000 steps (``full``, as the leaderboard's checkpoints) or 1000
+``insertbench.recipes``): 3000 steps (``full``, as the leaderboard's checkpoints) or 800
 (``quick``) of ``insertbench train posedp`` per task at the ``cpu`` size, seed 0, one torch
 thread, on the task's demonstrations. Kept free of torch so that listing recipes is cheap."""
 
@@ -9,7 +9,7 @@ RECIPE = Recipe(
     method="posedp",
     train=("train", "posedp", "--dataset", "{dataset}", "--steps", "{steps}", "--out", "{out}",
            "--size", "cpu", "--seed", "0", "--threads", "1", "--resume", "--quiet"),
-    steps={"full": 3000, "quick": 1000},
+    steps={"full": 3000, "quick": 800},
     dataset=DatasetSpec(obs_mode="pose"),
     paper_rows={"I": "PoseDP", "II": "PoseDP", "III": "PoseDP w/ DPE", "IV": "PoseDP w/ DPE"},
     description="PoseDP: pose diffusion policy with the disentangled pose encoder (docs/policies.md)",

@@ -16,6 +16,9 @@ from insertbench.harness.seeds import episode_seeds
     (["eval", "--policy", "nope"], "unknown policy 'nope'"), (["eval", "--episodes", "0"], "episodes must be >= 1"),
     (["eval", "--resume"], "resume needs"), (["eval", "--policy-kwargs", "[1]"], "JSON object"),
     (["eval", "--seeds", "salted"], "INSERTBENCH_SEED_SALT"),
+    (["eval", "--address", "head:6379"], "it needs backend 'ray'"),
+    (["reproduce", "--methods", "act"], "no training recipe for act"),
+    (["reproduce", "--episodes", "0"], "demos and episodes must be >= 1"),
 ])
 def test_bad_arguments_exit_with_a_message(argv, message, monkeypatch):
     monkeypatch.delenv("INSERTBENCH_SEED_SALT", raising=False)

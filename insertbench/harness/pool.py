@@ -98,9 +98,7 @@ class WorkerPool:
         try:
             while pending or any(w.jobs for w in workers):
                 for w in workers:
-                    if w.ready and not w.jobs and pending:
-                        w.jobs, w.job_started = list(pending.popleft()), time.monotonic()
-                        w.batched = len(w.jobs) > 1
+                    if take_next(w, pending):
                         w.conn.send(w.jobs)
                 wait([w.conn for w in workers] + [w.proc.sentinel for w in workers], timeout=POLL_S)
                 workers = [self._check(w, pending, on_ready, on_result) for w in workers]
@@ -136,7 +134,7 @@ class WorkerPool:
                 keys, message = payload
                 if sorted(map(tuple, keys)) != sorted(job.key for job in w.jobs):
                     raise HarnessError(f"a worker's batch failed on episodes it was not running: {keys}")
-                self._rerun_unbatched(w, pending, message)
+                rerun_unbatched(w, pending, message)
             elif kind == "load_error":
                 raise HarnessError(f"the policy failed to load ({self.config.policy_target}):\n{payload}")
             else:
@@ -168,7 +166,7 @@ class WorkerPool:
         """The worker was lost: a single episode is recorded as ``policy_error``, a batch's
         unended episodes are rerun unbatched."""
         if w.batched:
-            self._rerun_unbatched(w, pending, message)
+            rerun_unbatched(w, pending, message)
             return
         elapsed = time.monotonic() - w.job_started
         rec = record(w.jobs[0], progress_of(w.shared), success=False, failure_class="policy_error",
@@ -177,12 +175,22 @@ class WorkerPool:
         w.jobs = []
         on_result(rec)
 
-    @staticmethod
-    def _rerun_unbatched(w: _Worker, pending: deque, message: str) -> None:
-        """Queue ``w``'s unended episodes first, one by one, marked with why."""
-        for job in reversed(w.jobs):
-            pending.appendleft([replace(job, batch_fallback=f"its batch failed ({message}); rerun unbatched")])
-        w.jobs = []
+
+def take_next(w, pending: deque) -> bool:
+    """Give a ready, idle worker (a local one, or a Ray actor) the next job of ``pending``:
+    True if it took one (then ``w.jobs`` is what to send it)."""
+    if not (w.ready and not w.jobs and pending):
+        return False
+    w.jobs, w.job_started = list(pending.popleft()), time.monotonic()
+    w.batched = len(w.jobs) > 1
+    return True
+
+
+def rerun_unbatched(w, pending: deque, message: str) -> None:
+    """Queue ``w``'s unended episodes first, one by one, marked with why."""
+    for job in reversed(w.jobs):
+        pending.appendleft([replace(job, batch_fallback=f"its batch failed ({message}); rerun unbatched")])
+    w.jobs = []
 
 
 def _kill(w: _Worker) -> None:

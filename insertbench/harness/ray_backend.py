@@ -29,13 +29,13 @@ import sys
 import time
 import traceback
 from collections import deque
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import ray
 
 from insertbench.harness.backends import Backend, Command, CommandResult, run_command
 from insertbench.harness.episode import EpisodeJob, Progress, Watch, record
-from insertbench.harness.pool import HarnessError, batches
+from insertbench.harness.pool import HarnessError, batches, rerun_unbatched, take_next
 from insertbench.harness.worker import SINGLE_THREAD_ENV, WorkerConfig
 
 POLL_S = 0.2  # how often busy actors are asked for their deadline
@@ -154,14 +154,10 @@ class RayBackend(Backend):
         try:
             while pending or any(a.jobs for a in actors):
                 for a in actors:
-                    if a.ready and not a.jobs and pending:
-                        a.jobs, a.job_started = list(pending.popleft()), time.monotonic()
-                        a.batched = len(a.jobs) > 1
-                        a.pending = a.handle.run.remote(a.jobs)
-                        a.last_answer = time.monotonic()
+                    if take_next(a, pending):
+                        a.pending, a.last_answer = a.handle.run.remote(a.jobs), time.monotonic()
                 refs = [a.pending for a in actors if a.pending is not None]
-                finished, _ = ray.wait(refs, num_returns=len(refs), timeout=POLL_S)
-                finished = set(finished)
+                finished = set(ray.wait(refs, num_returns=len(refs), timeout=POLL_S)[0]) if refs else set()
                 actors = [self._check(a, a.pending in finished, pending, on_ready, on_result) for a in actors]
                 actors = [a for a in actors if a is not None]
         except BaseException:
@@ -233,7 +229,7 @@ class RayBackend(Backend):
             a.jobs = [job for job in a.jobs if job.key != key]
             on_result(rec)
         if kind == "batch_failed":
-            self._rerun_unbatched(a, pending, reply[3])
+            rerun_unbatched(a, pending, reply[3])
         elif kind == "error":
             where = f"episodes {[job.key for job in a.jobs]}" if a.jobs else "an actor"
             raise HarnessError(f"{where} failed in the environment, not in the policy:\n{reply[2]}")
@@ -247,7 +243,7 @@ class RayBackend(Backend):
         if not a.ready:
             raise HarnessError(f"a Ray actor died while loading the policy {self.config.policy_target}")
         if a.batched:
-            self._rerun_unbatched(a, pending, message)
+            rerun_unbatched(a, pending, message)
         elif a.jobs:
             elapsed = time.monotonic() - a.job_started
             progress = Progress(**a.last_status["progress"])
@@ -256,12 +252,6 @@ class RayBackend(Backend):
                              policy_s=min(elapsed, self.config.step_timeout_s)))
             a.jobs = []
         return self._start(self.config) if pending else None
-
-    @staticmethod
-    def _rerun_unbatched(a: _Actor, pending: deque, message: str) -> None:
-        for job in reversed(a.jobs):
-            pending.appendleft([replace(job, batch_fallback=f"its batch failed ({message}); rerun unbatched")])
-        a.jobs = []
 
     # -------------------------------------------------------------------- commands
     def run_commands(self, commands: list[Command], on_done) -> None:

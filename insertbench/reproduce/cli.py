@@ -16,7 +16,7 @@ def add_parsers(sub) -> None:
                        description="Run demonstrations -> training -> evaluation -> tables into --out; every "
                                    "stage resumes after a kill (--resume).")
     r.add_argument("--profile", choices=sorted(PROFILES), default="quick",
-                   help="quick: 3 tasks, fewer training steps, 20 episodes per cell; full: the protocol")
+                   help="quick: 3 tasks, fewer training steps, 16 episodes per cell; full: the protocol")
     r.add_argument("--methods", default="", help="comma-separated methods (default: every registered recipe)")
     r.add_argument("--tasks", default=None, help="'all' or comma-separated ids instead of the profile's")
     r.add_argument("--out", default="reproduction", help="folder of the run (default %(default)s)")

@@ -5,8 +5,9 @@
   (``id`` and ``ood``) on the public seeds.
 - ``quick``: three tasks spanning the clearances (Plug, MetalPart 0.08 mm, USB-C), the same
   10 demonstrations, each recipe's ``quick`` training (fewer steps: its numbers are biased
-  low, not only less certain), 20 episodes per cell (a Wilson 95 % interval about ±20
-  points wide at 50 %). Its tables say so.
+  low, not only less certain), 16 episodes per cell (a Wilson 95 % interval about ±22
+  points wide at 50 %), sized to finish within about 45 minutes on 2 cores for PoseDP and
+  SPOT-style (docs/reproduce.md, "Cost"). Its tables say so.
 
 A profile can be changed field by field (``dataclasses.replace``; the command's
 ``--tasks``, ``--demos``, ``--steps``, ``--episodes``, ``--max-steps``); the run's
@@ -53,7 +54,7 @@ QUICK_TASKS = ("InsertBench/Plug-v1", "InsertBench/MetalPart-0.08mm-v1", "Insert
 PROFILES = {
     "full": Profile("full", tuple(registered_ids()), demos=10, episodes=100,
                     note="the paper's protocol as the leaderboard uses it"),
-    "quick": Profile("quick", QUICK_TASKS, demos=10, episodes=20,
-                     note="a reduced protocol: 3 tasks, 20 episodes per cell (intervals about ±20 points wide), "
+    "quick": Profile("quick", QUICK_TASKS, demos=10, episodes=16,
+                     note="a reduced protocol: 3 tasks, 16 episodes per cell (intervals about ±22 points wide), "
                           "and fewer training steps, which bias the success rates low"),
 }

@@ -14,12 +14,13 @@ import sys
 import time
 from dataclasses import dataclass, field
 
-# CPU-seconds per unit of work, measured here (docs/reproduce.md, "Cost"): a demonstration
-# attempt of the human-like expert on tasks v1 (36 expert episodes took about 330 CPU-s,
-# README), a training step of the cpu-size U-Net at batch 80 on one thread (docs/policies.md),
-# and an evaluation episode of PoseDP / SPOT-style (leaderboard/archive/v0: 11-27 s, mean
-# about 14 s with 2 workers).
-UNIT_COST_S = {"demos": 9.2, "train": 0.28, "eval": 14.0}
+# CPU-seconds per unit of work on tasks v1, measured here with /usr/bin/time (docs/reproduce.md,
+# "Cost"): a demonstration attempt of the human-like expert (MetalPart 0.08 mm: 24 CPU-s for
+# 3 attempts, start-up included), a training step of the cpu-size U-Net at batch 80 on one
+# thread (0.27 s; 11 s of start-up per training, spread over its steps here), and an
+# evaluation episode of PoseDP / SPOT-style (23 s for one run to the 30 s limit on MetalPart
+# 0.08 mm, about half that where it succeeds or on Plug's coarser timestep).
+UNIT_COST_S = {"demos": 8.0, "train": 0.28, "eval": 19.0}
 STAGES = ("demos", "train", "eval", "tables")
 
 

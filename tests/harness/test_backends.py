@@ -39,3 +39,13 @@ def test_backends_by_name():
         make_backend("local", 2, address="head:6379")
     with pytest.raises(ValueError, match="unknown backend"):
         make_backend("dask", 2)
+
+
+def test_the_core_never_imports_ray():
+    import subprocess
+    import sys
+
+    code = ("import sys, insertbench.cli, insertbench.harness.runner, insertbench.reproduce.pipeline; "
+            "print('ray' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"

@@ -322,6 +322,14 @@ class InsertionEnv(gym.Env):
 
     # ------------------------------------------------------------------- step
     def step(self, action):
+        self.begin_step(action)
+        self.monitor.step(self.model, self.data, self.physics.n_substeps)
+        return self.end_step()
+
+    # A step in three phases, for insertbench.vector_env (which runs the physics of its envs
+    # at once): begin_step, the monitor's physics substeps, end_step.
+    def begin_step(self, action) -> None:
+        """The Python before the physics: check the action, project it, solve IK, set the servos."""
         if self._episode is None:
             raise RuntimeError("call reset() before step()")
         ended = self._episode.ended
@@ -343,7 +351,9 @@ class InsertionEnv(gym.Env):
         ep.n_unreachable += int(not ik.converged)
         self.data.ctrl[ids.arm_actuators] = np.clip(ik.q, self._arm_ctrl_low, self._arm_ctrl_high)
 
-        self.monitor.step(self.model, self.data, self.physics.n_substeps)
+    def end_step(self):
+        """The Python after the physics: state, perception, outcome; ``step``'s return value."""
+        ep = self._episode
         ep.sim_time_s += self.physics.control_dt_s
         state = self._true_state()
         self._perceive(state)

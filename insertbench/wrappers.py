@@ -9,7 +9,8 @@ float32 vector (``flat_observation``, which a policy run by the harness applies 
 observation the same way), the form SB3's MLP policies take.
 
 ``make_rl_env(id)``: the env of an id with the dense reward (insertbench.reward) and both
-wrappers; ``gymnasium.make_vec(id, ..., wrappers=RL_WRAPPERS)`` gives the same in a vector env.
+wrappers; ``gymnasium.make_vec(id, ..., vectorization_mode="sync", wrappers=RL_WRAPPERS)`` (or
+``"async"``) gives the same in a vector env (the native vector env takes no wrappers).
 """
 
 from __future__ import annotations
@@ -152,7 +153,7 @@ def flatten_pose_observation(env: gym.Env, keys=RL_OBSERVATION_KEYS) -> gym.Env:
     return TransformObservation(env, lambda obs: flat_observation(obs, keys), flat_space)
 
 
-# For gymnasium.make_vec(id, num_envs, wrappers=RL_WRAPPERS, reward_type="dense").
+# For gymnasium.make_vec(id, num_envs, vectorization_mode="sync", wrappers=RL_WRAPPERS, reward_type="dense").
 RL_WRAPPERS = (DeltaPoseAction, flatten_pose_observation)
 
 

@@ -59,6 +59,7 @@ class ContactMonitor:
         self._source_pos = None  # slice of the part's position in a rollout state, set on the first step
         self._source_qpos = ids.source_qpos
         self._buffers = None  # rollout in/out arrays, allocated on the first step
+        self._pending = None  # (model, data) between prepare and fold_simulated
         self._rollout = rollout.Rollout(nthread=0)  # runs in the calling thread
         self.reset()
 
@@ -75,21 +76,39 @@ class ContactMonitor:
 
         One ``mujoco.rollout`` call runs the substeps in C and returns the sensor readings
         of every substep, so no Python runs per substep; ``d`` ends in the final state.
+        The three phases are separate methods so that a vector env can run the rollouts of
+        several envs at once (``simulate`` holds no GIL while MuJoCo runs).
         """
+        self.prepare(m, d, nstep)
+        self.simulate()
+        self.fold_simulated()
+
+    def prepare(self, m: mujoco.MjModel, d: mujoco.MjData, nstep: int) -> None:
+        """Copy ``d``'s state and user inputs (held for the period) into the rollout's inputs."""
         if self._buffers is None or self._buffers[1].shape[1] != nstep:
             nstate, nuser = mujoco.mj_stateSize(m, _STATE), mujoco.mj_stateSize(m, _INPUTS)
             start = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME) + self._source_qpos  # qpos follows time
             self._source_pos = slice(start, start + 3)
             self._buffers = (np.zeros((1, nstate)), np.zeros((1, nstep, nuser)), np.zeros((1, m.nv)),
                              np.zeros((1, nstep, nstate)), np.zeros((1, nstep, m.nsensordata)))
-        state0, inputs, warmstart, states, sensors = self._buffers
+        state0, inputs, warmstart, _, _ = self._buffers
         mujoco.mj_getState(m, d, state0[0], _STATE)
         mujoco.mj_getState(m, d, inputs[0, 0], _INPUTS)
         inputs[0, 1:] = inputs[0, 0]  # ctrl, applied forces and mocap poses held for the period
         warmstart[0] = d.qacc_warmstart
+        self._pending = (m, d)
+
+    def simulate(self) -> None:
+        """Run the prepared substeps on ``d`` (MuJoCo releases the GIL meanwhile)."""
+        (m, d), (state0, inputs, warmstart, states, sensors) = self._pending, self._buffers
         # skip_checks: the shapes are fixed above (it then wants lists and an explicit nstep).
-        self._rollout.rollout([m], [d], state0, inputs, control_spec=_INPUTS, skip_checks=True, nstep=nstep,
-                              initial_warmstart=warmstart, state=states, sensordata=sensors)
+        self._rollout.rollout([m], [d], state0, inputs, control_spec=_INPUTS, skip_checks=True,
+                              nstep=inputs.shape[1], initial_warmstart=warmstart, state=states, sensordata=sensors)
+
+    def fold_simulated(self) -> None:
+        """Fold in the contacts of the substeps ``simulate`` ran."""
+        d, (_, _, _, states, sensors) = self._pending[1], self._buffers
+        self._pending = None
         sd = sensors[0]
         bore = np.where(sd[:, self._bore] > 0, -sd[:, self._bore + 1], 0.0)
         pen = np.where(sd[:, self._any] > 0, -sd[:, self._any + 1], 0.0)

@@ -1,0 +1,161 @@
+"""InsertionVectorEnv: N InsertionEnvs stepped together, their physics on parallel threads.
+
+``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` builds it
+(docs/env.md). One control step:
+
+1. for each env in turn, the Python before the physics (``InsertionEnv.begin_step``: action
+   check, projection, IK, servo targets), then its substeps go to a thread pool at once;
+2. MuJoCo runs each env's substeps (one ``mujoco.rollout`` call on the env's own MjData, the
+   call a single env makes) without holding the GIL, so one env's physics overlaps the
+   others' Python and the other envs' physics;
+3. for each env in turn, as its physics is done, the Python after it
+   (``InsertionEnv.end_step``: state, perception, outcome).
+
+The envs are the single env's class running its own code, so the same seeds give
+``SyncVectorEnv``'s episodes bit for bit. Not one threaded rollout call for all envs:
+``mujoco.rollout``'s MjData are one per worker thread (a worker takes whichever rollout is
+next), so after such a call no env's MjData would hold what its own last substep left
+(contacts, sensor values, the solver's warm start), which the env reads next.
+
+Autoreset follows Gymnasium's modes (``autoreset_mode``; ``NEXT_STEP`` by default, as for
+``SyncVectorEnv``), and the time limit is the ``TimeLimit`` rule of ``gymnasium.make``'s env:
+an episode is truncated at its ``max_episode_steps``-th step, terminated or not.
+"""
+
+from __future__ import annotations
+
+import numbers
+import os
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
+
+from insertbench.env import InsertionEnv
+
+
+def available_cpus() -> int:
+    """CPUs this process may run on (the default thread count)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+class InsertionVectorEnv(VectorEnv):
+    """``num_envs`` envs from ``make_env`` (each an unwrapped ``InsertionEnv``) stepped in lock-step."""
+
+    def __init__(self, make_env: Callable[[], InsertionEnv], num_envs: int, max_episode_steps: int | None = None,
+                 nthread: int | None = None, autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP):
+        for name, value in (("num_envs", num_envs), ("nthread", nthread), ("max_episode_steps", max_episode_steps)):
+            if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1):
+                raise ValueError(f"{name} must be a positive whole number, got {value!r}")
+        self.autoreset_mode = AutoresetMode(autoreset_mode)
+        self.envs = [make_env() for _ in range(num_envs)]
+        if not all(isinstance(env, InsertionEnv) for env in self.envs):
+            raise TypeError("make_env must return an unwrapped InsertionEnv")
+        self.num_envs = num_envs
+        first = self.envs[0]
+        self.metadata = dict(first.metadata, autoreset_mode=self.autoreset_mode)
+        self.render_mode = first.render_mode
+        self.single_observation_space, self.single_action_space = first.observation_space, first.action_space
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        # The TimeLimit every id's single env carries (registered_env.make_env), and a shorter one if asked.
+        self.max_episode_steps = min(first.max_episode_steps, max_episode_steps or first.max_episode_steps)
+        self.nthread = min(num_envs, available_cpus()) if nthread is None else nthread
+        self._pool = ThreadPoolExecutor(self.nthread, thread_name_prefix="insertbench-physics") \
+            if self.nthread > 1 else None
+        self._elapsed = np.zeros(num_envs, dtype=np.int64)
+        self._ended = np.zeros(num_envs, dtype=np.bool_)  # the last step ended the episode
+        self._obs: list[dict | None] = [None] * num_envs  # each env's latest observation
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
+        """Reset every env (or those of ``options["reset_mask"]``); ``seed`` as ``SyncVectorEnv``'s:
+        None, an int (env i gets seed + i) or one seed per env."""
+        if seed is None:
+            seed = [None] * self.num_envs
+        elif isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
+            seed = [int(seed) + i for i in range(self.num_envs)]
+        if len(seed) != self.num_envs:
+            raise ValueError(f"seed must be one per env ({self.num_envs}), got {len(seed)}")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if mask is None:
+            mask = np.ones(self.num_envs, dtype=np.bool_)
+        elif not (isinstance(mask, np.ndarray) and mask.dtype == np.bool_ and mask.shape == (self.num_envs,)
+                  and mask.any()):
+            raise ValueError(f"options['reset_mask'] must be a bool array of shape ({self.num_envs},) "
+                             f"with a True, got {mask!r}")
+        infos = {}
+        for i in np.flatnonzero(mask):
+            self._obs[i], info = self._reset_env(i, seed[i], options)
+            infos = self._add_info(infos, info, i)
+        return self._batch(), infos
+
+    def step(self, actions):
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != (self.num_envs, 9):
+            raise ValueError(f"actions must have shape ({self.num_envs}, 9), got {actions.shape}")
+        if not np.all(np.isfinite(actions)):  # before any env moves: a bad row leaves no env half-stepped
+            raise ValueError(f"actions contain NaN or inf in rows {np.flatnonzero(~np.isfinite(actions).all(1)).tolist()}")
+        if self.autoreset_mode == AutoresetMode.DISABLED and self._ended.any():
+            raise RuntimeError(f"envs {np.flatnonzero(self._ended).tolist()} ended with autoreset disabled: "
+                               "reset them first (reset(options={'reset_mask': ...}))")
+        resetting = self._ended if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros_like(self._ended)
+        physics: dict[int, Future | None] = {}
+        obs, infos = self._obs, {}
+        rewards = np.zeros(self.num_envs, dtype=np.float64)
+        terminations, truncations = np.zeros_like(self._ended), np.zeros_like(self._ended)
+        try:
+            for i in np.flatnonzero(~resetting):
+                env = self.envs[i]
+                env.begin_step(actions[i])
+                env.monitor.prepare(env.model, env.data, env.physics.n_substeps)
+                physics[i] = self._pool.submit(env.monitor.simulate) if self._pool else None
+            for i, env in enumerate(self.envs):
+                if resetting[i]:
+                    obs[i], info = self._reset_env(i, None, None)
+                else:
+                    self._finish_physics(env, physics.pop(i))
+                    obs[i], rewards[i], terminations[i], truncations[i], info = env.end_step()
+                    self._elapsed[i] += 1
+                    truncations[i] |= self._elapsed[i] >= self.max_episode_steps  # gymnasium's TimeLimit
+                    if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminations[i] or truncations[i]):
+                        infos = self._add_info(infos, {"final_obs": obs[i], "final_info": info}, i)
+                        obs[i], info = self._reset_env(i, None, None)
+                infos = self._add_info(infos, info, i)
+        finally:
+            for future in physics.values():  # after an error: no thread may go on with an env's physics
+                if future is not None:
+                    future.exception()
+        self._ended = (terminations | truncations) if self.autoreset_mode != AutoresetMode.SAME_STEP \
+            else np.zeros_like(self._ended)
+        return self._batch(), rewards, terminations, truncations, infos
+
+    def render(self):
+        return tuple(env.render() for env in self.envs)
+
+    def close_extras(self, **kwargs):
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+        for env in self.envs:
+            env.close()
+
+    # -------------------------------------------------------------- internals
+    def _reset_env(self, i: int, seed: int | None, options: dict | None):
+        self._elapsed[i], self._ended[i] = 0, False
+        return self.envs[i].reset(seed=seed, options=options)
+
+    @staticmethod
+    def _finish_physics(env: InsertionEnv, future: Future | None) -> None:
+        if future is None:
+            env.monitor.simulate()
+        else:
+            future.result()
+        env.monitor.fold_simulated()
+
+    def _batch(self) -> dict:
+        """The envs' latest observations, batched into new arrays."""
+        out = create_empty_array(self.single_observation_space, n=self.num_envs, fn=np.zeros)
+        return concatenate(self.single_observation_space, self._obs, out)

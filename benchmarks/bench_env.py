@@ -16,7 +16,9 @@ env, then for each N of the native vector env (``vectorization_mode="vector_entr
 one physics thread per env up to the CPUs), ``SyncVectorEnv`` and ``AsyncVectorEnv``
 (spawned workers), back to back in one run on the same seeds and actions (every mode runs
 the same episodes). Targets: native >= 1.6x a single env at N = 2 (2 threads), and faster
-than async at every N. The load average is printed before and after each N.
+than async at every N. The load average is printed before and after each N, and the CPU
+ms per env step of each mode (on a loaded machine, where more threads or processes take a
+larger share of the CPUs, the CPU cost compares the modes better than their speed).
 
     python benchmarks/bench_env.py [--tasks all] [--seed 0] [--pose-noise none] [--max-timestep-ms 0.5]
     python benchmarks/bench_env.py --tasks MetalPart-0.28mm-v1 --pose-noise foundationpose \\
@@ -83,37 +85,51 @@ def env_info(infos: dict, i: int) -> dict:
     return {k: v[i] for k, v in infos.items() if not k.startswith("_")}
 
 
-def vector_steps_per_s(envs, n: int, steps: int, seed: int, control_hz: float) -> float:
+def vector_steps_per_s(envs, n: int, steps: int, seed: int, control_hz: float) -> tuple[float, float]:
     """Env steps per second of ``envs`` (a vector env of ``n``) driven by one scripted expert
-    per env for ``steps`` control steps; only the time inside ``envs.step`` counts."""
+    per env for ``steps`` control steps, and CPU ms per env step (this process's threads and
+    any worker processes); only what happens inside ``envs.step`` counts."""
     _, infos = envs.reset(seed=[seed + i for i in range(n)])
     experts = [ScriptedExpert(control_hz) for _ in range(n)]
-    ended, wall = np.zeros(n, dtype=bool), 0.0
+    ended, wall, cpu = np.zeros(n, dtype=bool), 0.0, -workers_cpu_s(envs)
     for _ in range(steps):
         # An env that ended is reset by this step (Gymnasium's next-step autoreset): its action is unused.
         actions = np.stack([np.zeros(9) if ended[i] else experts[i].act(env_info(infos, i)) for i in range(n)])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         _, _, terminated, truncated, infos = envs.step(actions)
         wall += time.perf_counter() - t0
+        cpu += time.process_time() - c0
         for i in np.flatnonzero(ended):
             experts[i] = ScriptedExpert(control_hz)  # for the episode this step began
         ended = terminated | truncated
-    return n * steps / wall
+    cpu += workers_cpu_s(envs)  # the workers wait (no CPU) while the experts run
+    return n * steps / wall, cpu / (n * steps) * 1e3
 
 
-def single_steps_per_s(env, steps: int, seed: int, control_hz: float) -> float:
+def workers_cpu_s(envs) -> float:
+    """CPU seconds so far of an AsyncVectorEnv's worker processes (0 for the others; Linux /proc)."""
+    total = 0.0
+    for proc in getattr(envs.unwrapped, "processes", ()):
+        with open(f"/proc/{proc.pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()  # from the third field (state) on
+        total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime + stime
+    return total
+
+
+def single_steps_per_s(env, steps: int, seed: int, control_hz: float) -> tuple[float, float]:
     """The same for one env made by ``gymnasium.make`` (reset on its own when an episode ends)."""
     _, info = env.reset(seed=seed)
-    expert, wall = ScriptedExpert(control_hz), 0.0
+    expert, wall, cpu = ScriptedExpert(control_hz), 0.0, 0.0
     for _ in range(steps):
         action = expert.act(info)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         _, _, terminated, truncated, info = env.step(action)
         if terminated or truncated:
             _, info = env.reset()
             expert = ScriptedExpert(control_hz)
         wall += time.perf_counter() - t0
-    return steps / wall
+        cpu += time.process_time() - c0
+    return steps / wall, cpu / steps * 1e3
 
 
 def bench_vectors(env_id: str, ns: list[int], steps: int, seed: int, pose_noise: str) -> None:
@@ -124,22 +140,25 @@ def bench_vectors(env_id: str, ns: list[int], steps: int, seed: int, pose_noise:
              "async": {"vectorization_mode": "async", "vector_kwargs": {"context": "spawn"}}}
     print(f"\n{env_id}, pose noise {pose_noise}, {steps} control steps per env and setting, {os.cpu_count()} CPUs")
     load0 = os.getloadavg()[0]
-    base = single_steps_per_s(single, steps, seed, hz)
+    base, base_cpu = single_steps_per_s(single, steps, seed, hz)
     single.close()
-    print(f"single env: {base:.1f} steps/s (load {load0:.2f}/{os.getloadavg()[0]:.2f})")
+    print(f"single env: {base:.1f} steps/s, {base_cpu:.1f} CPU ms per step "
+          f"(load {load0:.2f}/{os.getloadavg()[0]:.2f})")
     print(f"{'N':>3s} {'native':>8s} {'sync':>8s} {'async':>8s} {'native/single':>13s} {'native/async':>12s} "
-          f"{'threads':>7s}  load before/after")
+          f"{'threads':>7s} {'CPU ms/step native/sync/async':>30s}  load before/after")
     for n in ns:
-        load0, rate, threads = os.getloadavg()[0], {}, ""
+        load0, rate, cpu, threads = os.getloadavg()[0], {}, {}, 0
         for mode, mode_kwargs in modes.items():
             envs = gym.make_vec(env_id, num_envs=n, **mode_kwargs, **kwargs)
             try:
-                rate[mode] = vector_steps_per_s(envs, n, steps, seed, hz)
+                rate[mode], cpu[mode] = vector_steps_per_s(envs, n, steps, seed, hz)
                 threads = envs.unwrapped.nthread if mode == "native" else threads
             finally:
                 envs.close()
         print(f"{n:3d} {rate['native']:8.1f} {rate['sync']:8.1f} {rate['async']:8.1f} {rate['native'] / base:12.2f}x "
-              f"{rate['native'] / rate['async']:11.2f}x {threads:7d}  {load0:.2f}/{os.getloadavg()[0]:.2f}", flush=True)
+              f"{rate['native'] / rate['async']:11.2f}x {threads:7d} "
+              f"{cpu['native']:12.1f}/{cpu['sync']:.1f}/{cpu['async']:.1f}  "
+              f"{load0:.2f}/{os.getloadavg()[0]:.2f}", flush=True)
 
 
 def main() -> None:

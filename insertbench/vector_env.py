@@ -96,12 +96,13 @@ class InsertionVectorEnv(VectorEnv):
         actions = np.asarray(actions, dtype=np.float64)
         if actions.shape != (self.num_envs, 9):
             raise ValueError(f"actions must have shape ({self.num_envs}, 9), got {actions.shape}")
-        if not np.all(np.isfinite(actions)):  # before any env moves: a bad row leaves no env half-stepped
-            raise ValueError(f"actions contain NaN or inf in rows {np.flatnonzero(~np.isfinite(actions).all(1)).tolist()}")
+        bad_rows = np.flatnonzero(~np.isfinite(actions).all(axis=1))
+        if bad_rows.size:  # refused before any env moves: no env is left half-stepped
+            raise ValueError(f"actions contain NaN or inf in rows {bad_rows.tolist()}")
         if self.autoreset_mode == AutoresetMode.DISABLED and self._ended.any():
             raise RuntimeError(f"envs {np.flatnonzero(self._ended).tolist()} ended with autoreset disabled: "
                                "reset them first (reset(options={'reset_mask': ...}))")
-        resetting = self._ended if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros_like(self._ended)
+        resetting = self._ended.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros_like(self._ended)
         physics: dict[int, Future | None] = {}
         obs, infos = self._obs, {}
         rewards = np.zeros(self.num_envs, dtype=np.float64)

@@ -43,8 +43,8 @@ def descend(obs, t):
     return action
 
 
-def make_pair(env_id, n, **kwargs):
-    native = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", nthread=2, **kwargs)
+def make_pair(env_id, n, nthread=2, **kwargs):
+    native = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", nthread=nthread, **kwargs)
     sync = gym.make_vec(env_id, num_envs=n, vectorization_mode="sync",
                         vector_kwargs={"autoreset_mode": kwargs.pop("autoreset_mode", AutoresetMode.NEXT_STEP)},
                         **kwargs)
@@ -79,8 +79,8 @@ def test_episodes_equal_sync_vector_env_bit_for_bit_across_autoresets(env_id):
 
 
 def test_same_step_autoreset_reports_the_final_observation_as_sync_does():
-    native, sync = make_pair("InsertBench/MetalPart-0.28mm-v1", 2, max_episode_steps=3,
-                             autoreset_mode=AutoresetMode.SAME_STEP)
+    native, sync = make_pair("InsertBench/MetalPart-0.28mm-v1", 2, nthread=1, max_episode_steps=3,
+                             autoreset_mode=AutoresetMode.SAME_STEP)  # one thread: the calling thread's physics
     try:
         obs, _ = native.reset(seed=4)
         sync.reset(seed=4)

@@ -22,7 +22,7 @@ larger share of the CPUs, the CPU cost compares the modes better than their spee
 
     python benchmarks/bench_env.py [--tasks all] [--seed 0] [--pose-noise none] [--max-timestep-ms 0.5]
     python benchmarks/bench_env.py --tasks MetalPart-0.28mm-v1 --pose-noise foundationpose \\
-        --vector 1,2,4,8 --vector-steps 60
+        --vector 1,2,4,8 --vector-steps 150
 """
 
 from __future__ import annotations
@@ -171,7 +171,8 @@ def main() -> None:
                         help="the env's max_timestep_s in ms (default: the task's own); to price a finer step")
     parser.add_argument("--vector", default=None, metavar="N,N,...",
                         help="env counts: compare vector envs on the first task instead of the per-task table")
-    parser.add_argument("--vector-steps", type=int, default=60, help="control steps per env and setting")
+    parser.add_argument("--vector-steps", type=int, default=150,
+                        help="control steps per env and setting (150: 5 s at 30 Hz, past the free-space approach)")
     args = parser.parse_args()
     if args.vector:
         bench_vectors(resolve_tasks(args.tasks)[0], [int(n) for n in args.vector.split(",")], args.vector_steps,

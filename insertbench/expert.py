@@ -20,7 +20,8 @@ in-hand slip is followed):
    hover and re-aligned (``retract``); a part jammed inside the bore is backed off by
    ``backoff_mm`` and pushed again (``backoff``). A ``choose_search`` given to the
    expert may pick instead a search that keeps pushing (``Search``): a lateral
-   ``spiral`` or a ``tilt``-and-straighten, as the human-like demonstrator does.
+   ``spiral`` or a ``tilt``-and-straighten, as the human-like demonstrator does;
+   ``start_search`` begins one unprompted (its search on entry).
 
 ``phase`` names the phase that chose the last action (one of ``PHASES``; the search phases
 are ``SEARCH_PHASES``) and ``retries`` counts the searches begun, so recorded demonstrations
@@ -253,6 +254,19 @@ class ScriptedExpert:
         else:
             self._correct_in_contact(se3.inverse(T_b_t) @ T_b_e, T_s_e)
         return se3.pose_to_pose9(T_b_t @ self._aim() @ T_s_e)
+
+    def start_search(self, search: Search) -> bool:
+        """Begin the in-bore ``search`` now, without waiting for a stall (the human-like
+        demonstrator's search on entry): only while descending, with no search under way
+        and retries left. True if it began."""
+        if search.kind not in IN_BORE_SEARCHES:
+            raise ValueError(f"start_search takes an in-bore search {IN_BORE_SEARCHES}, got {search.kind!r}")
+        if self.phase != "descend" or self._search is not None or self._backoff_left > 0 or \
+                self.retries >= self.config.max_retries:
+            return False
+        self.retries += 1
+        self._search, self._search_t, self.phase, self._since_progress = search, 0.0, search.kind, 0.0
+        return True
 
     def _correct_in_contact(self, T_t_e: np.ndarray, T_s_e: np.ndarray) -> None:
         """In contact: keep the hand (T_t^e, target frame) where the frozen grasp puts it

@@ -141,3 +141,25 @@ def test_an_in_bore_search_pushes_on_and_moves_the_command_then_descends_again()
     during = slice(first, first + n_spiral)
     assert max(lateral_mm[during]) == pytest.approx(0.3, abs=0.01) and lateral_mm[first + n_spiral] < 1e-6
     assert max(z_mm[during]) <= -5.0 + 1e-9  # it keeps pushing (no lift, unlike a back-off)
+
+
+def test_an_in_bore_search_can_begin_without_a_stall():
+    import numpy as np
+
+    from insertbench import se3
+    from insertbench.expert import ScriptedExpert, Search
+
+    expert = ScriptedExpert(30.0)
+    spiral = Search("spiral", 1.0, 0.3, 2.0, 0.0)
+    assert not expert.start_search(spiral) and expert.phase == "approach"  # only while descending
+    with pytest.raises(ValueError, match="in-bore search"):
+        expert.start_search(Search("retract"))
+    expert.phase = "descend"
+    T_b_t = se3.make_pose(None, (0.3, 0.0, 0.02))
+    T_s_e = se3.make_pose(np.diag([-1.0, 1.0, -1.0]), (0.0, 0.0, 0.02))
+    moving = [_world(T_b_t, se3.make_pose(None, (0.0, 0.0, -0.002 - 1e-4 * k)), T_s_e) for k in range(40)]
+    expert.act(moving[0])
+    assert expert.start_search(spiral) and expert.retries == 1
+    assert not expert.start_search(spiral)  # one at a time
+    phases = [(expert.act(info), expert.phase)[1] for info in moving[1:]]
+    assert phases[:29] == ["spiral"] * 29 and phases[30:] == ["descend"] * 9  # its 1 s, at once, then on down

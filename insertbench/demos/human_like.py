@@ -19,10 +19,13 @@ varies what a human varies (docs/demos.md gives the default ranges):
 - **searching in the bore**: stuck with the tip below the entry plane, the operator
   often keeps pushing and searches: a lateral spiral out and back (``spiral_*``) or a
   tilt-and-straighten (``tilt_*``), instead of the expert's back-off; on the fixture's
-  face, the expert's retract.
+  face, the expert's retract. In some demos the operator also searches once on the way in
+  without waiting to be stuck (``entry_search_*``): a teleoperator without force feedback
+  cannot tell slow progress from a jam, and feels the part in.
 
 Everything random is drawn from ``numpy.random.default_rng([seed, STREAM])`` (the searches
-from ``[seed, STREAM, 1]``, so a demo that never searches draws as before), so a seed
+on a stall from ``[seed, STREAM, 1]``, the search on entry from ``[seed, STREAM, 2]``, so a
+demo that never searches draws as before), so a seed
 gives the same demonstration bit for bit (the env's own draws come from the same seed
 through ``env.reset(seed=...)``).
 """
@@ -72,6 +75,8 @@ class HumanLikeConfig:
     spiral_s: tuple[float, float] = (1.0, 2.5)  # ... and its length
     tilt_deg: tuple[float, float] = (0.3, 1.0)  # largest tilt ...
     tilt_s: tuple[float, float] = (0.6, 1.5)  # ... and the length of tilt and straighten
+    entry_search_probability: float = 0.5  # chance of one such search on the way in, unprompted by a stall ...
+    entry_search_past_chamfer_mm: tuple[float, float] = (0.2, 3.0)  # ... begun this far past the chamfer
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
@@ -79,7 +84,8 @@ class HumanLikeConfig:
             pair = v if isinstance(v, tuple) else (v,)
             if any(x < 0 for x in pair) or (isinstance(v, tuple) and v[0] > v[1]):
                 raise ValueError(f"HumanLikeConfig.{f.name}={v!r}: expected a value >= 0 or a pair lo <= hi")
-        for name in ("hesitate_probability", "misjudge_probability", "spiral_probability", "tilt_probability"):
+        for name in ("hesitate_probability", "misjudge_probability", "spiral_probability", "tilt_probability",
+                     "entry_search_probability"):
             if getattr(self, name) > 1:
                 raise ValueError(f"HumanLikeConfig.{name} must be a probability")
         if self.spiral_probability + self.tilt_probability > 1:
@@ -115,6 +121,9 @@ _FIELD_DOCS = {
     "spiral_s": "length of the spiral",
     "tilt_deg": "largest tilt, about a random horizontal axis through the tip",
     "tilt_s": "length of the tilt and the straightening",
+    "entry_search_probability": "chance of one in-bore search on the way in, not waiting for a stall (spiral or "
+                                "tilt in the ratio of their probabilities, drawn from the same ranges)",
+    "entry_search_past_chamfer_mm": "where that search begins: the tip this far below the chamfer",
 }
 
 
@@ -139,6 +148,7 @@ class DemoStyle:
     ramp_s: float
     hesitate_s: float  # 0: no hesitation above the hole
     misjudge_mm: tuple[float, float]  # aimed this far beside the hole (target frame x, y); (0, 0): not misjudged
+    entry_search_depth_mm: float = 0.0  # searched once on the way in from this tip depth (kind: the phases); 0: not
 
     @property
     def misjudged(self) -> bool:
@@ -194,6 +204,7 @@ class HumanLikeExpert:
         self.spec, self.config, self.base = spec, config, expert
         self.rng = np.random.default_rng([int(seed), STREAM])
         self.search_rng = np.random.default_rng([int(seed), STREAM, 1])
+        self._entry_search = _draw_entry_search(config, np.random.default_rng([int(seed), STREAM, 2]), spec)
         self.style: DemoStyle | None = None
         self.expert: ScriptedExpert | None = None
         self.phase = "approach"
@@ -214,7 +225,9 @@ class HumanLikeExpert:
         T_b_t = info["T_base_target"]
         T_t_s = se3.inverse(T_b_t) @ info["T_base_source"]
         if self.style is None:
-            self.style = draw_style(cfg, rng, T_t_s[:3, 3] * 1e3, self.spec, self.base)
+            entry = self._entry_search
+            self.style = dataclasses.replace(draw_style(cfg, rng, T_t_s[:3, 3] * 1e3, self.spec, self.base),
+                                             entry_search_depth_mm=0.0 if entry is None else entry[0])
             s = self.style
             self.expert = ScriptedExpert(1.0 / self.dt, dataclasses.replace(
                 self.base, approach_speed_mm_s=s.approach_speed_mm_s, descend_speed_mm_s=s.descend_speed_mm_s,
@@ -232,6 +245,11 @@ class HumanLikeExpert:
         else:
             ramp = min(1.0, self._t / self.style.ramp_s)
             self.expert.speed_scale = ramp * float(np.clip(1.0 + self._wobble, 0.5, 1.5))
+            depth = info["insertion_depth_mm"]
+            if self._entry_search is not None and self._entry_search[0] <= depth < \
+                    self.spec.insertion_depth_mm - self.base.seated_mm and \
+                    self.expert.start_search(self._entry_search[1]):  # waits while the expert backs off etc.
+                self._entry_search = None
             action = self.expert.act(dict(info, T_base_target=T_b_t @ self._misjudgment()))
             self.phase = self.expert.phase
             self._last_action = action
@@ -252,14 +270,13 @@ class HumanLikeExpert:
         """What the operator does when stuck: in the bore or chamfer, often search on
         pushing (spiral or tilt); on the face, lift and re-aim as the expert does."""
         cfg, rng = self.config, self.search_rng
-        u = lambda pair: float(rng.uniform(*pair))  # noqa: E731
         draw, direction = rng.random(), float(rng.uniform(0, 2 * np.pi))
         if depth_mm <= 0:
             return default_search(depth_mm, self.expert.config)
         if draw < cfg.spiral_probability:
-            return Search("spiral", u(cfg.spiral_s), u(cfg.spiral_radius_mm), u(cfg.spiral_turns), direction)
+            return _in_bore_search("spiral", cfg, rng, direction)
         if draw < cfg.spiral_probability + cfg.tilt_probability:
-            return Search("tilt", u(cfg.tilt_s), u(cfg.tilt_deg), 0.0, direction)
+            return _in_bore_search("tilt", cfg, rng, direction)
         return default_search(depth_mm, self.expert.config)
 
     def _misjudgment(self) -> np.ndarray:
@@ -273,6 +290,24 @@ class HumanLikeExpert:
             weight = max(0.0, 1.0 - (self._t - self._correct_since) / max(self.config.correct_s, 1e-9))
         ox, oy = self.style.misjudge_mm
         return se3.make_pose(None, (weight * ox * 1e-3, weight * oy * 1e-3, 0.0))
+
+
+def _in_bore_search(kind: str, cfg: HumanLikeConfig, rng: np.random.Generator, direction: float) -> Search:
+    """A ``spiral`` or ``tilt`` search with its size and length drawn from ``cfg``'s ranges."""
+    u = lambda pair: float(rng.uniform(*pair))  # noqa: E731
+    if kind == "spiral":
+        return Search("spiral", u(cfg.spiral_s), u(cfg.spiral_radius_mm), u(cfg.spiral_turns), direction)
+    return Search("tilt", u(cfg.tilt_s), u(cfg.tilt_deg), 0.0, direction)
+
+
+def _draw_entry_search(cfg: HumanLikeConfig, rng: np.random.Generator, spec: TaskSpec) -> tuple[float, Search] | None:
+    """(tip depth in mm at which it begins, the search) of the demo's search on entry, or None."""
+    if rng.random() >= cfg.entry_search_probability:
+        return None
+    in_bore = cfg.spiral_probability + cfg.tilt_probability
+    spiral = rng.random() * in_bore < cfg.spiral_probability if in_bore > 0 else True  # no ratio: a spiral
+    depth = spec.chamfer_mm + float(rng.uniform(*cfg.entry_search_past_chamfer_mm))
+    return depth, _in_bore_search("spiral" if spiral else "tilt", cfg, rng, float(rng.uniform(0, 2 * np.pi)))
 
 
 def _ou_step(x, sigma: float, tau_s: float, dt: float, noise):

@@ -16,6 +16,12 @@ Each file gets a verdict:
   measured on a different benchmark.
 - **ok** (shown). A salted file whose seeds match the salt in ``INSERTBENCH_SEED_SALT`` is
   **verified**; without the salt its seeds cannot be checked and it is not.
+
+A row is one file, or the files of one method that differ only in its training seed
+(``policy.training.seed``, ``pool_key``): pooled successes per cell with their Wilson
+interval, the per-seed range beside them. Such a file may hold fewer episodes than the
+protocol's; a row with fewer than that per cell is shown unranked. A second file of a
+training seed already pooled is rejected.
 """
 
 from __future__ import annotations
@@ -98,7 +104,8 @@ def check(doc: dict, path: Path, current: dict, required_episodes: int = LEADERB
         return v.reject(f"unknown tasks or tasks without fingerprints: {', '.join(unknown)}")
     if settings["max_steps"] is not None:
         return v.reject(f"episodes were cut at max_steps={settings['max_steps']}: not the benchmark protocol")
-    if settings["episodes"] != required_episodes:
+    if settings["episodes"] != required_episodes and doc["policy"].get("training") is None:
+        # A file of one training seed may hold fewer: its row pools the method's seeds (pool_rows).
         return v.reject(f"{settings['episodes']} episodes per task and split; "
                         f"the leaderboard needs {required_episodes}")
     cells = {(t, s): [] for t in settings["tasks"] for s in settings["splits"]}
@@ -187,6 +194,22 @@ def _reject_copies(verdicts: list[Verdict]) -> None:
             seen[key] = v.path
 
 
+def _reject_repeated_training_seeds(verdicts: list[Verdict]) -> None:
+    """Reject a file whose method and settings (``pool_key``) and training seed an earlier
+    (by name) file already has: a row pools each seed once."""
+    seen: dict[tuple[str, int], Path] = {}
+    for v in verdicts:
+        key = pool_key(v.doc) if v.status != "rejected" else None
+        if key is None:
+            continue
+        seed = v.doc["policy"]["training"]["seed"]
+        if (key, seed) in seen:
+            v.reject(f"training seed {seed} of this method and settings is already in {seen[key, seed].name}: "
+                     "one file per training seed")
+        else:
+            seen[key, seed] = v.path
+
+
 def _first_difference(a, b, where: str = "summary") -> str | None:
     if isinstance(a, dict) and isinstance(b, dict):
         if a.keys() != b.keys():
@@ -217,22 +240,121 @@ def _task_label(env_id: str) -> str:
     return name.replace("MetalPart-", "MetalPart ").replace("mm", " mm").replace("USBC", "USB-C")
 
 
-def _labels(shown: list[Verdict]) -> dict[Path, str]:
-    """Row label per file: the policy id with its marks, the batch size when it is not 1
-    (batched sampling may change results in the last bits, so it is part of the row's
-    settings), and the file's name where two files share a policy id (unless the name is the
-    id: file names are unique, so that row is still told apart)."""
-    ids = [v.doc["policy"]["id"] for v in shown]
-    out = {}
+# What the files pooled into one row may differ in: how and where they were run (provenance,
+# workers), the checkpoint (one per training seed), the episode count, and the seed itself.
+_NOT_POOLED_ON = {"policy": ("checkpoint", "checkpoint_sha256", "training"), "settings": ("workers", "episodes")}
+
+
+def pool_key(doc: dict) -> str | None:
+    """What the per-seed files of one row share (JSON): the policy record, its training
+    record without the seed, the settings (batch size included), seed mode and salt, task
+    fingerprints, insertbench and MuJoCo versions. None for a file without a training
+    seed: it is a row of its own."""
+    training = doc["policy"].get("training")
+    if training is None:
+        return None
+    policy, settings = ({k: v for k, v in doc[part].items() if k not in _NOT_POOLED_ON[part]}
+                        for part in ("policy", "settings"))
+    settings.setdefault("batch_size", 1)  # absent in files written before batching
+    return json.dumps({"policy": policy, "training": {k: v for k, v in training.items() if k != "seed"},
+                       "settings": settings, "seeds": doc["seeds"], "tasks": doc["tasks"],
+                       "insertbench_version": doc["insertbench_version"], "mujoco": doc["software"]["mujoco"]},
+                      sort_keys=True)
+
+
+@dataclass(frozen=True)
+class Cell:
+    """A row's result on one task and split (or pooled over the tasks: the average)."""
+
+    successes: int
+    episodes: int
+    seed_range: tuple[float, float] | None = None  # min and max of the per-seed rates; None: one file
+
+    @property
+    def rate(self) -> float:
+        return self.successes / self.episodes
+
+    @property
+    def ci95(self) -> tuple[float, float]:
+        return wilson_interval(self.successes, self.episodes)
+
+
+@dataclass
+class Row:
+    """One row of the tables: one file, or the per-seed files of one method (``pool_key``)."""
+
+    members: list[Verdict]
+    ranked: bool = True
+
+    @property
+    def doc(self) -> dict:  # what the members share is read from the first
+        return self.members[0].doc
+
+    @property
+    def pooled(self) -> bool:
+        return self.doc["policy"].get("training") is not None
+
+    def _pool(self, counts: list[tuple[int, int]]) -> Cell:
+        rates = [k / n for k, n in counts]
+        return Cell(sum(k for k, _ in counts), sum(n for _, n in counts),
+                    (min(rates), max(rates)) if len(counts) > 1 else None)
+
+    def cell(self, task: str, split: str) -> Cell | None:
+        found = [_cells(m).get((task, split)) for m in self.members]
+        if not all(found):  # the members share their tasks and splits: all or none
+            return None
+        return self._pool([(r["successes"], r["episodes"]) for r in found])
+
+    def average(self, split: str) -> Cell | None:
+        """Pooled over the six tasks (None unless every one was run), the per-seed range of
+        each seed's own pooled rate."""
+        tasks = list(registered_ids())
+        per_seed = [[_cells(m).get((t, split)) for t in tasks] for m in self.members]
+        if not all(all(rows) for rows in per_seed):
+            return None
+        return self._pool([(sum(r["successes"] for r in rows), sum(r["episodes"] for r in rows))
+                           for rows in per_seed])
+
+
+def pool_rows(shown: list[Verdict], required_episodes: int = LEADERBOARD_EPISODES) -> list[Row]:
+    """The rows of the shown (not rejected) files: the files of one ``pool_key`` pooled
+    (members by training seed), every other file alone; a row with fewer than
+    ``required_episodes`` in any cell is unranked."""
+    groups: dict[str, list[Verdict]] = {}
     for v in shown:
-        policy = v.doc["policy"]
-        marks = (PRIVILEGED_MARK if policy["privileged"] else "") + (VERIFIED_MARK if v.verified else "")
+        groups.setdefault(pool_key(v.doc) or f"file:{v.path}", []).append(v)
+    rows = []
+    for members in groups.values():
+        if members[0].doc["policy"].get("training") is not None:
+            members.sort(key=lambda v: v.doc["policy"]["training"]["seed"])
+        row = Row(members)
+        cells = [row.cell(r["env_id"], r["split"]) for r in row.doc["summary"]]
+        row.ranked = all(c.episodes >= required_episodes for c in cells)
+        rows.append(row)
+    return sorted(rows, key=_order)
+
+
+def _labels(rows: list[Row]) -> list[str]:
+    """Row labels: the policy id with its marks, the batch size when it is not 1 (batched
+    sampling may change results in the last bits, so it is part of the row's settings),
+    the number of training seeds pooled, and the files' names where two rows share a policy
+    id (unless a single file's name is the id: file names are unique, so that row is still
+    told apart); "(unranked)" and "(stale)" last."""
+    ids = [r.doc["policy"]["id"] for r in rows]
+    out = []
+    for r in rows:
+        policy, settings = r.doc["policy"], r.doc["settings"]
+        marks = (PRIVILEGED_MARK if policy["privileged"] else "") + (VERIFIED_MARK if r.members[0].verified else "")
         label = f"`{policy['id']}`{' ' + marks if marks else ''}"
-        if v.doc["settings"].get("batch_size", 1) > 1:  # absent in files written before batching
-            label += f" (batch {v.doc['settings']['batch_size']})"
-        if ids.count(policy["id"]) > 1 and v.path.stem != policy["id"]:
-            label += f" ({v.path.stem})"
-        out[v.path] = label + (" (stale)" if v.status == "stale" else "")
+        if settings.get("batch_size", 1) > 1:  # absent in files written before batching
+            label += f" (batch {settings['batch_size']})"
+        if r.pooled:
+            label += f" ({len(r.members)} training seed{'s' * (len(r.members) != 1)})"
+        names = [m.path.stem for m in r.members]
+        if ids.count(policy["id"]) > 1 and names != [policy["id"]]:
+            label += f" ({', '.join(names)})"
+        out.append(label + (" (unranked)" if not r.ranked else "") +
+                   (" (stale)" if r.members[0].status == "stale" else ""))
     return out
 
 
@@ -240,25 +362,16 @@ def _cells(v: Verdict) -> dict:
     return {(r["env_id"], r["split"]): r for r in v.doc["summary"]}
 
 
-def table(shown: list[Verdict], split: str) -> str:
-    """The paper's table for one split: success % [95 % CI] per task, and the average."""
+def table(rows: list[Row], split: str) -> str:
+    """The paper's table for one split: success % [95 % CI] per task, and the average; a
+    pooled row gives the per-seed range after it."""
     tasks = list(registered_ids())
-    labels = _labels(shown)
     lines = ["| Method | " + " | ".join(f"{i} {_task_label(t)}" for i, t in enumerate(tasks, 1)) + " | Average |",
              "|---|" + "---|" * (len(tasks) + 1)]
-    for v in shown:
-        cells, row = _cells(v), []
-        for t in tasks:
-            r = cells.get((t, split))
-            row.append("—" if r is None else _fmt(r["success_rate"], r["ci95"]))
-        rows = [cells.get((t, split)) for t in tasks]
-        if all(rows):  # equal episodes per cell: the mean rate is the pooled rate
-            k, n = sum(r["successes"] for r in rows), sum(r["episodes"] for r in rows)
-            row.append(_fmt(k / n, wilson_interval(k, n)))
-        else:
-            row.append("—")
-        lines.append(f"| {labels[v.path]} | " + " | ".join(row) + " |")
-    run = {v.doc["policy"]["id"] for v in shown}
+    for row, label in zip(rows, _labels(rows)):
+        cells = [row.cell(t, split) for t in tasks] + [row.average(split)]
+        lines.append(f"| {label} | " + " | ".join("—" if c is None else _fmt(c) for c in cells) + " |")
+    run = {r.doc["policy"]["id"] for r in rows}
     for method in PAPER_METHODS:
         if method not in run:
             lines.append(f"| `{method}` |" + " — |" * (len(tasks) + 1))
@@ -275,36 +388,44 @@ def paper_table(split: str) -> str:
     return "\n".join(lines)
 
 
-def _fmt(rate: float, ci) -> str:
-    return f"{100 * rate:.0f} [{100 * ci[0]:.0f}, {100 * ci[1]:.0f}]"
+def _fmt(cell: Cell) -> str:
+    lo, hi = cell.ci95
+    text = f"{100 * cell.rate:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]"
+    if cell.seed_range is not None:
+        text += f" ({100 * cell.seed_range[0]:.0f}–{100 * cell.seed_range[1]:.0f})"
+    return text
 
 
-def _order(v: Verdict) -> tuple:
-    rows = [r for r in v.doc["summary"] if r["split"] == "id"]
-    rate = sum(r["success_rate"] for r in rows) / len(rows) if rows else -1.0
-    return (v.status == "stale", -rate, v.doc["policy"]["id"], v.path.name)
+def _order(row: Row) -> tuple:
+    cells = [row.cell(r["env_id"], r["split"]) for r in row.doc["summary"] if r["split"] == "id"]
+    rate = sum(c.rate for c in cells) / len(cells) if cells else -1.0
+    return (row.members[0].status == "stale", not row.ranked, -rate, row.doc["policy"]["id"],
+            row.members[0].path.name)
 
 
 def render_readme(verdicts: list[Verdict], required_episodes: int, plot_name: str = PLOT_NAME) -> str:
-    shown = sorted((v for v in verdicts if v.status != "rejected"), key=_order)
+    rows = pool_rows([v for v in verdicts if v.status != "rejected"], required_episodes)
     out = ["# InsertBench leaderboard", "",
            "<!-- Generated by `insertbench leaderboard` from leaderboard/results/*.json: do not edit. -->", "",
            f"Tasks {_tasks_version()} (docs/env.md, Version history). "
            f"Success rate (%) over {required_episodes} episodes per task and split, with its Wilson 95 % interval "
            "in brackets; tasks numbered as in the paper (1 loosest ... 6 USB-C). Average: the pooled rate over the "
-           "six tasks, with its interval. \"—\": not run. "
+           "six tasks, with its interval. \"—\": not run. A row of a learned method pools its files of "
+           "several training seeds: pooled rate and interval, then the range of the per-seed rates (min–max) in "
+           f"parentheses; a row with fewer than {required_episodes} pooled episodes in a cell is unranked (listed "
+           "after the ranked rows). "
            f"{PRIVILEGED_MARK} privileged (acts on the simulator's ground truth, not a fair comparison); "
            f"{VERIFIED_MARK} verified (rerun by a maintainer on salted seeds). Protocol and checks: "
            "[docs/harness.md](../docs/harness.md).", ""]
     for split, title in TABLE_SPLITS:
-        out += [f"## {title}", "", table(shown, split), ""]
+        out += [f"## {title}", "", table(rows, split), ""]
     out += ["## The paper's results, for reference", "",
             "Sun et al., Tables I and II: success % over 10 trials per task on the real robot (an interval of "
             "about ±30 points), FoundationPose poses; not validated or ranked with the rows above.", ""]
     for split, title in TABLE_SPLITS:
         out += [f"{title}:", "", paper_table(split), ""]
     out += [f"![success against clearance]({plot_name})", "", "## Files", "",
-            "| file | status | policy | seeds | insertbench | notes |", "|---|---|---|---|---|---|"]
+            "| file | status | policy | training seed | seeds | insertbench | notes |", "|---|---|---|---|---|---|---|"]
     for v in sorted(verdicts, key=lambda v: v.path.name):
         d = v.doc if isinstance(v.doc, dict) else {}
         policy = d.get("policy", {}).get("id", "?") if isinstance(d.get("policy"), dict) else "?"
@@ -312,14 +433,16 @@ def render_readme(verdicts: list[Verdict], required_episodes: int, plot_name: st
         status = v.status + (", verified" if v.verified else "")
         notes = "; ".join(v.reasons).replace("|", "\\|").replace("\n", " ") or "—"
         version = d.get("insertbench_version", "?")
-        out.append(f"| `{v.path.name}` | {status} | `{policy}` | {seeds} | {version} | {notes} |")
+        training = d.get("policy", {}).get("training") if isinstance(d.get("policy"), dict) else None
+        seed = training.get("seed", "?") if isinstance(training, dict) else "—"
+        out.append(f"| `{v.path.name}` | {status} | `{policy}` | {seed} | {seeds} | {version} | {notes} |")
     if not verdicts:
-        out.append("| (none) | | | | | |")
+        out.append("| (none) | | | | | | |")
     return "\n".join(out) + "\n"
 
 
-def render_plot(verdicts: list[Verdict], path: Path) -> None:
-    """Success (%) against total clearance (log axis), one line per method, per split."""
+def render_plot(verdicts: list[Verdict], path: Path, required_episodes: int = LEADERBOARD_EPISODES) -> None:
+    """Success (%) against total clearance (log axis), one line per row of the tables, per split."""
     try:
         import matplotlib
     except ImportError:
@@ -327,23 +450,20 @@ def render_plot(verdicts: list[Verdict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    shown = sorted((v for v in verdicts if v.status != "rejected"), key=_order)
+    rows = pool_rows([v for v in verdicts if v.status != "rejected"], required_episodes)
     clearance = {t: f["clearance_mm"] for t, f in results.task_fingerprints(registered_ids()).items()}
-    labels = _labels(shown)
     tasks_note = ", ".join(f"{i}: {clearance[t]:g}" for i, t in enumerate(registered_ids(), 1))
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
     for ax, (split, title) in zip(axes, TABLE_SPLITS):
-        for v in shown:
-            rows = sorted((r for r in v.doc["summary"] if r["split"] == split and r["env_id"] in clearance),
-                          key=lambda r: clearance[r["env_id"]])
-            if not rows:
+        for row, label in zip(rows, _labels(rows)):
+            tasks = sorted((t for t in clearance if row.cell(t, split) is not None), key=clearance.get)
+            if not tasks:
                 continue
-            x = [clearance[r["env_id"]] for r in rows]
-            y = [100 * r["success_rate"] for r in rows]
-            # Clamped: files written before wilson_interval's bounds were exact store 3.5e-18 at 0 %.
-            err = [[max(0.0, 100 * (r["success_rate"] - r["ci95"][0])) for r in rows],
-                   [max(0.0, 100 * (r["ci95"][1] - r["success_rate"])) for r in rows]]
-            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=labels[v.path].replace("`", ""))
+            cells = [row.cell(t, split) for t in tasks]
+            x = [clearance[t] for t in tasks]
+            y = [100 * c.rate for c in cells]
+            err = [[100 * (c.rate - c.ci95[0]) for c in cells], [100 * (c.ci95[1] - c.rate) for c in cells]]
+            ax.errorbar(x, y, yerr=err, marker="o", capsize=3, label=label.replace("`", ""))
         ax.set_xscale("log")
         ax.set_xlim(min(clearance.values()) / 1.5, max(clearance.values()) * 1.5)  # the tasks' span, rows or not
         ax.set_xlabel(f"total clearance (mm); tasks {tasks_note}", fontsize=8)
@@ -351,7 +471,7 @@ def render_plot(verdicts: list[Verdict], path: Path) -> None:
         ax.set_ylim(-5, 105)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("success (%), 95 % interval")
-    if shown:
+    if rows:
         axes[1].legend(fontsize=8, loc="lower right")
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -380,8 +500,9 @@ def build(results_dir="leaderboard/results", out_dir="leaderboard", required_epi
             continue
         verdicts.append(check(doc, path, current, required, salt))
     _reject_copies(verdicts)
+    _reject_repeated_training_seeds(verdicts)
     out_dir.mkdir(parents=True, exist_ok=True)
     readme, plot = out_dir / README_NAME, out_dir / PLOT_NAME
-    render_plot(verdicts, plot)
+    render_plot(verdicts, plot, required)
     readme.write_text(render_readme(verdicts, required, PLOT_NAME))
     return Report(verdicts, readme, plot)

@@ -7,6 +7,10 @@ A policy is any object with
 - ``privileged`` (optional, default False): True for a policy that acts on the simulator's
   ground truth; the harness then adds the env's ``info`` dict to every observation under
   ``PRIVILEGED_INFO_KEY`` ("info"), and results and the leaderboard mark it privileged;
+- ``training`` (optional, default None): how a learned policy was trained, as JSON data
+  with the training seed under ``"seed"`` (an int) and whatever else sets the trained
+  method (data, steps, model size, ...). Results record it (``policy.training``); the
+  leaderboard pools the files of one method that differ only in ``training["seed"]``;
 - ``reset(task_info)``: called before every episode with a ``TaskInfo``; it must reset all
   episode state, and any randomness must come from ``task_info.seed`` (an episode then
   gives the same result whichever worker runs it, and a resumed run equals an
@@ -45,6 +49,7 @@ group ``insertbench.policies`` (insertbench.harness.loading).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -106,6 +111,23 @@ def is_privileged(policy) -> bool:
     return bool(getattr(policy, "privileged", False))
 
 
+def training_of(policy) -> dict | None:
+    """The policy's optional ``training`` record (module doc), checked: None, or JSON data
+    with an int ``"seed"``."""
+    training = getattr(policy, "training", None)
+    if training is None:
+        return None
+    name = type(policy).__name__
+    if not isinstance(training, dict) or isinstance(training.get("seed"), bool) or \
+            not isinstance(training.get("seed"), int):
+        raise TypeError(f"{name}.training must be None or a dict with the training seed (an int) under 'seed', "
+                        f"got {training!r}")
+    try:
+        return json.loads(json.dumps(training, allow_nan=False))
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}.training must be JSON data (results record it), got {training!r}") from None
+
+
 def has_finished(policy) -> bool:
     """The policy's optional ``finished()`` (False for a policy without one)."""
     finished = getattr(policy, "finished", None)
@@ -130,4 +152,5 @@ def check_policy(policy) -> tuple[str, ...]:
         raise TypeError(f"{type(policy).__name__}.privileged must be True or False, got {privileged!r}")
     obs = tuple(obs)
     obs_mode_for(obs)  # known keys
+    training_of(policy)
     return obs

@@ -100,7 +100,7 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
     watch = SharedWatch(shared, config)
     try:
         from insertbench.harness.loading import load_factory
-        from insertbench.harness.protocol import check_policy, is_batched, is_privileged, obs_mode_for
+        from insertbench.harness.protocol import check_policy, is_batched, is_privileged, obs_mode_for, training_of
 
         if config.import_dir is not None and config.import_dir not in sys.path:
             sys.path.insert(0, config.import_dir)
@@ -114,7 +114,7 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
     _torch_single_thread()
     privileged = is_privileged(policy)
     meta = {"observations": list(observations), "privileged": privileged, "obs_mode": obs_mode_for(observations),
-            "batched": is_batched(policy)}
+            "training": training_of(policy), "batched": is_batched(policy)}
     conn.send(("ready", meta))
     try:
         import gymnasium as gym

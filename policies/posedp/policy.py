@@ -41,6 +41,7 @@ class PoseDiffusionPolicy:
         self.normalizer = normalizer
         self.num_inference_steps = cfg.num_inference_steps
         self.env_id = env_id
+        self.training: dict | None = None  # how it was trained (protocol; set from the checkpoint by _load_one)
         if backend not in BACKENDS:
             raise ValueError(f"unknown backend {backend!r}; expected one of {BACKENDS}")
         self.backend = backend
@@ -97,6 +98,19 @@ def checkpoint_env_id(doc: dict) -> str | None:
     return doc.get("training", {}).get("env_id")
 
 
+# What `insertbench train` records of its run that is an outcome, not a setting of the method.
+TRAINING_OUTCOMES = ("seconds", "final_loss", "torch_threads")
+
+
+def training_record(doc: dict) -> dict | None:
+    """The policy's ``training`` (insertbench.harness.protocol) from a checkpoint's document:
+    how it was trained, without the run's outcomes; None where the seed is not recorded."""
+    training = doc.get("training", {})
+    if "seed" not in training:
+        return None
+    return {k: v for k, v in training.items() if k not in TRAINING_OUTCOMES}
+
+
 class PerTaskPolicy:
     """One trained model per task, as the paper trains them: a folder of checkpoints, the one
     trained on ``task_info.env_id`` acting in each episode."""
@@ -107,6 +121,7 @@ class PerTaskPolicy:
         self.policies, self.source = policies, source
         self.observations = next(iter(policies.values())).observations  # all load with the same execution
         self.active: PoseDiffusionPolicy | None = None
+        self.training = _per_task_training(policies, source)
 
     def reset(self, task_info: TaskInfo) -> None:
         if task_info.env_id not in self.policies:
@@ -132,14 +147,30 @@ class PerTaskPolicy:
         return self.active.act_batch(observations)
 
 
+def _per_task_training(policies: dict[str, PoseDiffusionPolicy], source: str) -> dict | None:
+    """One ``training`` for a folder: its seed (one for all files: a results file is one
+    training seed) and each task's record without it; None where no file records a seed."""
+    seeds = {p.training["seed"] if p.training else None for p in policies.values()}
+    if len(seeds) > 1:
+        raise ValueError(f"{source} holds checkpoints of several training seeds {sorted(seeds, key=str)}: "
+                         "evaluate one seed per run (the leaderboard pools the runs)")
+    seed = seeds.pop()
+    if seed is None:
+        return None
+    return {"seed": seed, "tasks": {env_id: {k: v for k, v in p.training.items() if k != "seed"}
+                                    for env_id, p in sorted(policies.items())}}
+
+
 def _load_one(path: Path, encoder: str, n_action_steps: int | None, num_inference_steps: int | None,
               backend: str, settle: SettleConfig | None) -> PoseDiffusionPolicy:
     model, normalizer, doc = load_checkpoint(path)
     if model.config.encoder != encoder:
         raise ValueError(f"{path} holds a model with the {model.config.encoder!r} pose encoder, "
                          f"not {encoder!r}: load it with the policy it was trained as")
-    return PoseDiffusionPolicy(model, normalizer, n_action_steps, num_inference_steps,
-                               env_id=checkpoint_env_id(doc), backend=backend, settle=settle)
+    policy = PoseDiffusionPolicy(model, normalizer, n_action_steps, num_inference_steps,
+                                 env_id=checkpoint_env_id(doc), backend=backend, settle=settle)
+    policy.training = training_record(doc)
+    return policy
 
 
 def load_policy(checkpoint: str | None, encoder: str, n_action_steps: int | None = None,

@@ -141,3 +141,46 @@ def test_stuck_in_the_bore_the_operator_mostly_searches_on_and_on_the_face_retra
     again = HumanLikeExpert(30.0, SPEC, 7, config)
     again.expert = ScriptedExpert(30.0)
     assert again._choose_search(5.0) == kinds[7]  # seeded
+
+
+def test_some_demos_search_in_the_bore_on_the_way_in_drawn_apart_from_the_rest():
+    from insertbench.expert import ScriptedExpert
+
+    config = HumanLikeConfig()
+    plans = [HumanLikeExpert(30.0, SPEC, seed, config)._entry_search for seed in range(400)]
+    drawn = [p for p in plans if p is not None]
+    assert len(drawn) / len(plans) == pytest.approx(config.entry_search_probability, abs=0.07)
+    kinds = [s.kind for _, s in drawn]
+    assert kinds.count("spiral") / len(kinds) == pytest.approx(
+        config.spiral_probability / (config.spiral_probability + config.tilt_probability), abs=0.08)
+    lo, hi = config.entry_search_past_chamfer_mm
+    assert all(SPEC.chamfer_mm + lo <= depth <= SPEC.chamfer_mm + hi for depth, _ in drawn)
+    # Its own stream: the style and the searches on a stall draw as without it.
+    with_it, without = HumanLikeExpert(30.0, SPEC, 3, config), HumanLikeExpert(
+        30.0, SPEC, 3, dataclasses.replace(config, entry_search_probability=0.0))
+    assert without._entry_search is None
+    for human in (with_it, without):
+        human.expert = ScriptedExpert(30.0)
+    assert with_it._choose_search(5.0) == without._choose_search(5.0)
+    assert draw_style(config, with_it.rng, START_MM, SPEC) == draw_style(config, without.rng, START_MM, SPEC)
+
+
+def test_a_search_on_the_way_in_begins_at_its_depth_and_the_demo_still_seats():
+    from insertbench.demos.generate import make_env
+    from insertbench.expert import SEATED_MM
+
+    task = "InsertBench/MetalPart-0.28mm-v1"
+    env = make_env(DemoConfig(task))  # as demos are recorded: on past the success trigger
+    base = env.unwrapped
+    actor = HumanLikeExpert(base.control_hz, base.task_spec, seed=1,
+                            config=HumanLikeConfig(entry_search_probability=1.0, misjudge_probability=0.0))
+    demo = record_episode(env, actor, seed=1, split="train", horizon=20)
+    start = demo.style["entry_search_depth_mm"]
+    assert base.task_spec.chamfer_mm < start < base.task_spec.insertion_depth_mm
+    searching = np.flatnonzero(np.isin(demo.phase, ("spiral", "tilt")))
+    assert demo.has_in_bore_search and not demo.has_retreat and demo.n_searches == 1
+    depth = demo.info["insertion_depth_mm"]
+    first_past = np.flatnonzero(depth >= start)[0]
+    assert searching[0] == first_past  # no stall waited for
+    # Seated and still at the end, not just triggered.
+    assert demo.success and demo.truncations[-1] and depth[-1] >= base.task_spec.insertion_depth_mm - SEATED_MM

@@ -14,12 +14,14 @@ class Misbehaving:
     task (keyed by the id without ``InsertBench/``): ``raise``, ``nan``, ``shape`` (a (7,)
     action), ``hang``, ``exit`` (the process dies), ``sys_exit`` (raises SystemExit),
     ``interrupt`` (raises KeyboardInterrupt) or ``ok``. With ``check_torch`` it imports
-    torch when built and returns NaN if torch would run more than one thread."""
+    torch when built and returns NaN if torch would run more than one thread; ``training``
+    is its declared training record."""
 
     observations = ("ee_pose",)
 
-    def __init__(self, plan: dict, at_step: int = 3, check_torch: bool = False):
+    def __init__(self, plan: dict, at_step: int = 3, check_torch: bool = False, training: dict | None = None):
         self.plan, self.at_step = plan, at_step
+        self.training = training  # how it was "trained" (protocol): results record it
         self.torch = None
         if check_torch:
             import torch

@@ -24,14 +24,17 @@ def fingerprints():
 
 
 def make_doc(fingerprints, policy_id="method-a", tasks=TASKS, splits=("id", "ood"), successes=N, privileged=False,
-             salt=None):
+             salt=None, training=None, n=N):
     """A results document as `insertbench eval` writes it, with made-up outcomes:
-    ``successes`` of every N episodes succeed."""
+    ``successes`` of every ``n`` episodes succeed; ``training``: the policy's
+    training record (its seed under "seed")."""
     target = REFERENCE_TARGETS.get(policy_id, "pkg.mod:make")
     policy = {"id": policy_id, "target": target, "source": "import path", "privileged": privileged,
               "observations": ["rel_pose"], "obs_mode": "pose", "checkpoint": None, "checkpoint_sha256": None,
-              "kwargs": {}}
-    settings = {"tasks": list(tasks), "splits": list(splits), "episodes": N, "workers": 2, "step_timeout_s": 30.0,
+              "kwargs": {}, "training": training}
+    if training is not None:  # one checkpoint per training seed
+        policy.update(checkpoint=f"ckpt_s{training['seed']}", checkpoint_sha256=f"{training['seed']:064x}")
+    settings = {"tasks": list(tasks), "splits": list(splits), "episodes": n, "workers": 2, "step_timeout_s": 30.0,
                 "max_steps": None}
     seeds = {"mode": "salted" if salt else "public", "salt_sha256": salt_digest(salt) if salt else None}
     header = results.build_header(policy=policy, seeds=seeds, settings=settings,
@@ -39,7 +42,7 @@ def make_doc(fingerprints, policy_id="method-a", tasks=TASKS, splits=("id", "ood
     episodes = []
     for t in tasks:
         for s in splits:
-            for i in range(N):
+            for i in range(n):
                 ok = i < successes
                 sd = episode_seeds(s, i, salt)
                 episodes.append({"env_id": t, "split": s, "index": i, "seed": sd.env_seed,
@@ -237,6 +240,104 @@ def test_the_batch_size_is_part_of_a_rows_settings(fingerprints):
     verdicts = [_check(batched, fingerprints), _check(plain, fingerprints)]
     verdicts[0].path, verdicts[1].path = Path("posedp-b8.json"), Path("posedp.json")
     assert [v.status for v in verdicts] == ["ok", "ok"]
-    labels = leaderboard._labels(verdicts)
+    rows = leaderboard.pool_rows(verdicts, N)
+    labels = dict(zip((r.members[0].path for r in rows), leaderboard._labels(rows)))
     assert labels[Path("posedp-b8.json")] == "`posedp` (batch 8) (posedp-b8)"
     assert labels[Path("posedp.json")] == "`posedp`"
+
+
+def _seed_file(fingerprints, seed, successes, n=2, **training):
+    return make_doc(fingerprints, "posedp", successes=successes, n=n,
+                    training={"seed": seed, "size": "cpu", "steps": 3000, **training})
+
+
+def _verdicts(fingerprints, docs: dict):
+    verdicts = [_check(doc, fingerprints) for doc in docs.values()]
+    for v, name in zip(verdicts, docs):
+        v.path = Path(name)
+    return verdicts
+
+
+def test_per_seed_files_pool_into_one_row_with_the_seed_range(fingerprints):
+    # Three training seeds, 2 episodes per cell each (fewer than the N the protocol needs: a
+    # per-seed file is accepted, its row pools them): 2/2, 1/2 and 0/2 succeed in every cell.
+    docs = {f"posedp_s{seed}.json": _seed_file(fingerprints, seed, successes) for seed, successes in
+            [(2, 0), (0, 2), (1, 1)]}
+    verdicts = _verdicts(fingerprints, docs)
+    assert [v.status for v in verdicts] == ["ok"] * 3
+    (row,) = leaderboard.pool_rows(verdicts, N)
+    assert [v.doc["policy"]["training"]["seed"] for v in row.members] == [0, 1, 2]
+    cell = row.cell("InsertBench/USBC-v1", "ood")
+    assert (cell.successes, cell.episodes, cell.seed_range) == (3, 6, (0.0, 1.0)) and row.ranked
+    average = row.average("id")  # 12/12, 6/12, 0/12 over the six tasks
+    assert (average.successes, average.episodes, average.seed_range) == (18, 36, (0.0, 1.0))
+    table = leaderboard.table([row], "id")
+    # 3/6 with its Wilson interval, then the per-seed range; the average 18/36.
+    assert "| `posedp` (3 training seeds) | " + " | ".join(["50 [19, 81] (0–100)"] * 6) + \
+        " | 50 [34, 66] (0–100) |" in table
+    assert "| `posedp` |" not in table  # the paper's method has its row: no placeholder
+
+
+def test_a_pooled_row_short_of_the_protocols_episodes_is_unranked(fingerprints):
+    docs = {"posedp_s0.json": _seed_file(fingerprints, 0, 2), "posedp_s1.json": _seed_file(fingerprints, 1, 2),
+            "weak.json": make_doc(fingerprints, "weak", successes=1)}
+    rows = leaderboard.pool_rows(_verdicts(fingerprints, docs), N)
+    # 4 pooled episodes per cell (< N = 5): shown after the ranked row though its rate is higher.
+    assert [(r.doc["policy"]["id"], r.ranked) for r in rows] == [("weak", True), ("posedp", False)]
+    assert leaderboard._labels(rows)[1] == "`posedp` (2 training seeds) (unranked)"
+    # A third seed brings it to 6 per cell: ranked, and first.
+    docs["posedp_s2.json"] = _seed_file(fingerprints, 2, 0)
+    rows = leaderboard.pool_rows(_verdicts(fingerprints, docs), N)
+    assert [(r.doc["policy"]["id"], r.ranked) for r in rows] == [("posedp", True), ("weak", True)]
+    # A file without a training seed still needs the protocol's count.
+    assert "2 episodes per task and split" in _check(make_doc(fingerprints, n=2), fingerprints).reasons[0]
+
+
+@pytest.mark.parametrize("change", [
+    lambda d: d["settings"].update(batch_size=8),  # batched sampling: its own row
+    lambda d: d["policy"]["training"].update(size="paper"),  # another checkpoint family
+    lambda d: d["policy"]["kwargs"].update(execution="settle"),
+    lambda d: d["tasks"]["InsertBench/USBC-v1"].update(pose_noise_scale=0.25),  # another noise scale
+    lambda d: d["seeds"].update(mode="salted", salt_sha256="0" * 64),
+])
+def test_files_of_other_settings_are_separate_rows(fingerprints, change):
+    other = _seed_file(fingerprints, 1, 0)
+    change(other)
+    a, b = leaderboard.pool_key(_seed_file(fingerprints, 0, 2)), leaderboard.pool_key(other)
+    assert a is not None and b is not None and a != b
+    same = _seed_file(fingerprints, 1, 0, n=3)  # another seed, checkpoint and episode count ...
+    same["settings"]["workers"] = 7  # ... and workers: how a run was made, not what was run
+    assert leaderboard.pool_key(same) == a
+    assert leaderboard.pool_key(make_doc(fingerprints, "posedp")) is None  # no training seed: a row of its own
+
+
+def test_separate_rows_of_one_method_are_told_apart(fingerprints):
+    paper = _seed_file(fingerprints, 0, 1, size="paper")
+    docs = {"posedp_s0.json": _seed_file(fingerprints, 0, 2), "posedp_s1.json": _seed_file(fingerprints, 1, 2),
+            "posedp_paper_s0.json": paper}
+    rows = leaderboard.pool_rows(_verdicts(fingerprints, docs), N)
+    assert leaderboard._labels(rows) == ["`posedp` (2 training seeds) (posedp_s0, posedp_s1) (unranked)",
+                                         "`posedp` (1 training seed) (posedp_paper_s0) (unranked)"]
+
+
+def test_a_second_file_of_one_training_seed_is_rejected(fingerprints, tmp_path):
+    folder = tmp_path / "results"
+    folder.mkdir()
+    docs = {"a_s0.json": _seed_file(fingerprints, 0, 2), "b_s0.json": _seed_file(fingerprints, 0, 1),
+            "c_s1.json": _seed_file(fingerprints, 1, 0), "d_paper_s0.json": _seed_file(fingerprints, 0, 0, size="paper")}
+    for name, doc in docs.items():
+        (folder / name).write_text(json.dumps(doc))
+    report = leaderboard.build(folder, tmp_path / "board", required_episodes=N)
+    status = {v.path.name: (v.status, v.reasons) for v in report.verdicts}
+    assert status["b_s0.json"] == ("rejected", ["training seed 0 of this method and settings is already in "
+                                                "a_s0.json: one file per training seed"])
+    assert all(status[n][0] == "ok" for n in ("a_s0.json", "c_s1.json", "d_paper_s0.json"))
+    text = report.readme.read_text()
+    assert "| `posedp` (2 training seeds) (a_s0, c_s1) (unranked) | 50 [15, 85] (0–100) |" in text
+    assert "| `a_s0.json` | ok | `posedp` | 0 | public |" in text  # the training seed per file
+
+
+def test_a_training_record_needs_its_seed(fingerprints):
+    doc = _seed_file(fingerprints, 0, 2)
+    del doc["policy"]["training"]["seed"]
+    assert "'seed' is a required property" in _check(doc, fingerprints).reasons[0]

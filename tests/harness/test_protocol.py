@@ -5,7 +5,7 @@ import pytest
 
 import insertbench  # noqa: F401
 from insertbench.env import OBS_MODES
-from insertbench.harness.protocol import check_policy, obs_mode_for
+from insertbench.harness.protocol import check_policy, obs_mode_for, training_of
 from insertbench.harness.reference import BlindPushPolicy, ScriptedPolicy
 
 
@@ -53,12 +53,27 @@ class _HalfBatched(_BadPrivilege):
         return [self.act(obs) for obs in observations]
 
 
+class _Trained(_BadPrivilege):
+    privileged = False
+
+    def __init__(self, training):
+        self.training = training
+
+
 @pytest.mark.parametrize("policy,match", [(_NoAct(), "lacks act"), (_BadObs(), "tuple of observation keys"),
                                           (_BadPrivilege(), "True or False"),
-                                          (_HalfBatched(), "act_batch\\(\\) but not reset_batch")])
+                                          (_HalfBatched(), "act_batch\\(\\) but not reset_batch"),
+                                          (_Trained({"size": "cpu"}), "training seed \\(an int\\)"),
+                                          (_Trained({"seed": True}), "training seed \\(an int\\)"),
+                                          (_Trained({"seed": 1, "lr": float("nan")}), "must be JSON data")])
 def test_policies_that_break_the_protocol_are_refused(policy, match):
     with pytest.raises(TypeError, match=match):
         check_policy(policy)
+
+
+def test_a_training_record_is_passed_on_as_json_data():
+    assert training_of(_Trained({"seed": 2, "steps": (3000,)})) == {"seed": 2, "steps": [3000]}
+    assert training_of(_Trained(None)) is None and training_of(_BadObs()) is None
 
 
 def test_reference_policies_declare_what_they_read():

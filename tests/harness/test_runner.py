@@ -58,6 +58,15 @@ def test_workers_run_torch_on_one_thread():
     assert e["failure_class"] == "timeout" and e["steps"] == 3, e  # NaN (policy_error) with more threads
 
 
+def test_the_policys_training_record_and_seed_are_recorded():
+    args = dict(policy="harness_test_policies:misbehaving", tasks=TASKS[1:2], splits=("id",), episodes=1, workers=1,
+                max_steps=2, progress=False)
+    training = {"seed": 2, "size": "cpu", "steps": 3000}
+    doc = evaluate(EvalConfig(**args, policy_kwargs={"plan": {}, "training": training}))
+    assert doc["policy"]["training"] == training
+    assert evaluate(EvalConfig(**args, policy_kwargs={"plan": {}}))["policy"]["training"] is None
+
+
 def test_a_policy_declaring_images_gets_its_crops_and_the_goal():
     try:
         doc = evaluate(EvalConfig(policy="harness_test_policies:image_checker", tasks=TASKS[1:2], splits=("id",),

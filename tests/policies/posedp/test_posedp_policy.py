@@ -4,7 +4,7 @@ import pytest
 import torch
 
 from insertbench.harness.loading import load_factory, resolve
-from insertbench.harness.protocol import Policy, TaskInfo, check_policy
+from insertbench.harness.protocol import Policy, TaskInfo, check_policy, training_of
 from insertbench.policies.posedp import make_policy
 from insertbench.policies.posedp.checkpoint import save_checkpoint
 from insertbench.policies.posedp.config import PoseDPConfig
@@ -148,6 +148,25 @@ def test_a_folder_with_two_checkpoints_of_one_task_or_none_is_refused(tmp_path):
     save_checkpoint(tmp_path / "c.safetensors", model, norm)
     with pytest.raises(ValueError, match="does not say which task"):
         make_policy(str(tmp_path))
+
+
+def test_the_checkpoints_training_record_with_its_seed_is_declared(tmp_path):
+    # The harness records it (protocol.training_of) and the leaderboard pools seeds by it.
+    model, norm = _untrained()
+    run = {"seconds": 12.5, "final_loss": 0.01, "torch_threads": 1}  # outcomes of the run, not the method
+    for env_id, name in (("InsertBench/Plug-v1", "plug"), ("InsertBench/USBC-v1", "usbc")):
+        save_checkpoint(tmp_path / "s4" / f"{name}.safetensors", model, norm,
+                        {"env_id": env_id, "seed": 4, "steps": 10, "size": "cpu", **run})
+    single = make_policy(str(tmp_path / "s4" / "usbc.safetensors"))
+    assert single.training == {"env_id": "InsertBench/USBC-v1", "seed": 4, "steps": 10, "size": "cpu"}
+    assert training_of(single) == single.training
+    assert make_policy(str(tmp_path / "s4")).training == {
+        "seed": 4, "tasks": {"InsertBench/Plug-v1": {"env_id": "InsertBench/Plug-v1", "steps": 10, "size": "cpu"},
+                             "InsertBench/USBC-v1": {"env_id": "InsertBench/USBC-v1", "steps": 10, "size": "cpu"}}}
+    save_checkpoint(tmp_path / "s4" / "usbc.safetensors", model, norm, {"env_id": "InsertBench/USBC-v1", "seed": 5})
+    with pytest.raises(ValueError, match="several training seeds \\[4, 5\\]: evaluate one seed per run"):
+        make_policy(str(tmp_path / "s4"))
+    assert make_policy(str(save_checkpoint(tmp_path / "old.safetensors", model, norm))).training is None
 
 
 def test_factory_refuses_a_file_that_is_not_safetensors(tmp_path):

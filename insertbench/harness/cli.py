@@ -99,6 +99,8 @@ def format_table(doc: dict) -> str:
     tags = ["privileged" if policy["privileged"] else "observations only", f"{doc['seeds']['mode']} seeds"]
     if doc["settings"].get("batch_size", 1) > 1:
         tags.append(f"batch size {doc['settings']['batch_size']}")
+    if policy.get("training") is not None:  # absent in files written before it
+        tags.append(f"training seed {policy['training']['seed']}")
     if doc["settings"]["max_steps"] is not None:
         tags.append(f"max {doc['settings']['max_steps']} steps")
     lines = [f"policy {policy['id']} ({', '.join(tags)})",

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from insertbench.harness import results
+from insertbench.harness.cli import format_table
 from insertbench.harness.episode import TIMING_FIELDS
 from insertbench.harness.pool import HarnessError
 from insertbench.harness.runner import EvalConfig, evaluate
@@ -64,6 +65,7 @@ def test_the_policys_training_record_and_seed_are_recorded():
     training = {"seed": 2, "size": "cpu", "steps": 3000}
     doc = evaluate(EvalConfig(**args, policy_kwargs={"plan": {}, "training": training}))
     assert doc["policy"]["training"] == training
+    assert "training seed 2" in format_table(doc).splitlines()[0]  # what `insertbench eval` prints
     assert evaluate(EvalConfig(**args, policy_kwargs={"plan": {}}))["policy"]["training"] is None
 
 

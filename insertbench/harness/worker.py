@@ -92,14 +92,15 @@ def build_policy(config: WorkerConfig):
     """(policy, its declared observations, the meta the harness records) from the config's
     factory: what every worker does once, before its first episode (exceptions propagate)."""
     from insertbench.harness.loading import load_factory
-    from insertbench.harness.protocol import check_policy, is_batched, is_privileged, obs_mode_for
+    from insertbench.harness.protocol import check_policy, is_batched, is_privileged, obs_mode_for, training_of
 
     if config.import_dir is not None and config.import_dir not in sys.path:
         sys.path.insert(0, config.import_dir)
     policy = load_factory(config.policy_target)(config.checkpoint, **config.policy_kwargs)
     observations = check_policy(policy)
     meta = {"observations": list(observations), "privileged": is_privileged(policy),
-            "obs_mode": obs_mode_for(observations), "batched": is_batched(policy)}
+            "obs_mode": obs_mode_for(observations), "training": training_of(policy),
+            "batched": is_batched(policy)}
     return policy, observations, meta
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from insertbench.harness import results
+from insertbench.harness.cli import format_table
 from insertbench.harness.episode import TIMING_FIELDS
 from insertbench.harness.pool import HarnessError
 from insertbench.harness.runner import EvalConfig, evaluate
@@ -56,6 +57,16 @@ def test_workers_run_torch_on_one_thread():
                               tasks=TASKS[1:2], splits=("id",), episodes=1, workers=1, max_steps=3, progress=False))
     (e,) = doc["episodes"]
     assert e["failure_class"] == "timeout" and e["steps"] == 3, e  # NaN (policy_error) with more threads
+
+
+def test_the_policys_training_record_and_seed_are_recorded():
+    args = dict(policy="harness_test_policies:misbehaving", tasks=TASKS[1:2], splits=("id",), episodes=1, workers=1,
+                max_steps=2, progress=False)
+    training = {"seed": 2, "size": "cpu", "steps": 3000}
+    doc = evaluate(EvalConfig(**args, policy_kwargs={"plan": {}, "training": training}))
+    assert doc["policy"]["training"] == training
+    assert "training seed 2" in format_table(doc).splitlines()[0]  # what `insertbench eval` prints
+    assert evaluate(EvalConfig(**args, policy_kwargs={"plan": {}}))["policy"]["training"] is None
 
 
 def test_a_policy_declaring_images_gets_its_crops_and_the_goal():

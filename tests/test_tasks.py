@@ -254,40 +254,48 @@ def test_physics_settings_for_task(clearance_mm, control_hz):
     assert abs(n * dt - 1.0 / control_hz) <= 1e-15
     assert abs(physics.control_dt_s - 1.0 / control_hz) <= 1e-15
     gap_mm = clearance_mm / 2
-    max_dt = 0.0625e-3 if 0 < gap_mm < 0.01 else 0.25e-3 if gap_mm < 0.05 else 0.5e-3  # by the per-side gap
+    timeconst = 0.125e-3 if 0 < gap_mm < 0.01 else 0.5e-3 if gap_mm < 0.05 else 1e-3  # by the per-side gap
+    max_dt = timeconst / 4  # four steps per contact time constant (MuJoCo's floor is two)
     assert dt <= max_dt * (1 + 1e-12)
     # ... and the coarsest such timestep: one substep fewer would exceed the limit.
     if n > 1:
         assert 1.0 / (control_hz * (n - 1)) > max_dt
-    # Mating contacts: the stiffest allowed time constant, critically damped.
-    assert physics.mating_solref == (2.0 * dt, 1.0)
+    # Mating contacts: the gap's time constant, critically damped.
+    assert physics.mating_solref == (timeconst, 1.0)
     assert physics.mating_solimp == (0.999, 0.999, 0.001, 0.5, 2.0)
 
 
 def test_physics_settings_default_is_30_hz():
     physics = PhysicsSettings.for_task(metal_part(0.28))
-    assert physics.n_substeps == 67  # ceil(1 / (30 Hz * 0.5 ms)) = ceil(66.7)
-    assert physics.timestep_s == pytest.approx(1.0 / 2010.0, rel=1e-15)
+    assert physics.n_substeps == 134  # ceil(1 / (30 Hz * 0.25 ms)) = ceil(133.3)
+    assert physics.timestep_s == pytest.approx(1.0 / 4020.0, rel=1e-15)
     for tight in (metal_part(0.08), metal_part(0.03), usbc()):  # per-side gaps 40, 15, 45 um
-        assert PhysicsSettings.for_task(tight).n_substeps == 134  # ceil(1 / (30 Hz * 0.25 ms)) = ceil(133.3)
+        assert PhysicsSettings.for_task(tight).n_substeps == 267  # ceil(1 / (30 Hz * 0.125 ms)) = ceil(266.7)
     physics = PhysicsSettings.for_task(metal_part(0.01))  # 5 um
-    assert physics.n_substeps == 534  # ceil(1 / (30 Hz * 0.0625 ms)) = ceil(533.3)
+    assert physics.n_substeps == 1067  # ceil(1 / (30 Hz * 0.03125 ms)) = ceil(1066.7)
+
+
+def test_a_finer_step_keeps_the_contact_stiffness():
+    coarse = PhysicsSettings.for_task(metal_part(0.08))
+    fine = PhysicsSettings.for_task(metal_part(0.08), max_timestep_s=0.05e-3)
+    assert fine.timestep_s < coarse.timestep_s / 2
+    assert fine.mating_solref == coarse.mating_solref == (0.5e-3, 1.0)
 
 
 def test_physics_settings_explicit_max_timestep():
-    physics = PhysicsSettings.for_task(metal_part(0.08), 30.0, max_timestep_s=0.2e-3)
-    assert physics.n_substeps == 167  # ceil(1 / (30 Hz * 0.2 ms)) = ceil(166.7)
-    assert physics.timestep_s <= 0.2e-3
+    physics = PhysicsSettings.for_task(metal_part(0.08), 30.0, max_timestep_s=0.1e-3)
+    assert physics.n_substeps == 334  # ceil(1 / (30 Hz * 0.1 ms)) = ceil(333.3)
+    assert physics.timestep_s <= 0.1e-3
     assert abs(physics.control_dt_s - 1 / 30) <= 1e-15
 
 
-@pytest.mark.parametrize("max_timestep_s", [0.0, -1e-4, 0.1, 0.51e-3, math.nan, math.inf, True])
+@pytest.mark.parametrize("max_timestep_s", [0.0, -1e-4, 0.1, 0.26e-3, 0.51e-3, math.nan, math.inf, True])
 def test_physics_settings_refuse_a_timestep_coarser_than_the_contracts(max_timestep_s):
     # 0 divided by zero; 0.1 gave one 33 ms substep per control step: invalid contacts.
     with pytest.raises(ValueError, match="max_timestep_s"):
         PhysicsSettings.for_task(metal_part(0.08), 30.0, max_timestep_s=max_timestep_s)
     with pytest.raises(ValueError, match="max_timestep_s"):
-        PhysicsSettings.for_task(metal_part(0.01), 30.0, max_timestep_s=0.3e-3)  # 0.25 ms below 0.02 mm
+        PhysicsSettings.for_task(metal_part(0.01), 30.0, max_timestep_s=0.04e-3)  # 0.03125 ms below 0.02 mm
 
 
 @pytest.mark.parametrize("control_hz", [0.0, -30.0, -1e-9, math.nan, math.inf, True])
@@ -309,7 +317,8 @@ def test_compiled_model_uses_the_physics_settings():
     # 13 exact pieces, plus the CoACD hulls of the base plate shipped in assets/.
     exact = [g for g in ids.target_geoms if m.body(m.geom_bodyid[g]).name != "target_bulk"]
     assert len(exact) == 13 and len(ids.target_geoms) > 13 and len(ids.source_geoms) >= 1
-    np.testing.assert_array_equal(m.geom_solref[geoms], np.tile([2.0 * physics.timestep_s, 1.0], (len(geoms), 1)))
+    np.testing.assert_array_equal(m.geom_solref[geoms], np.tile(physics.mating_solref, (len(geoms), 1)))
+    assert physics.mating_solref[0] == pytest.approx(4 * physics.timestep_s, rel=1e-3)
     np.testing.assert_allclose(m.geom_solimp[geoms], np.tile(physics.mating_solimp, (len(geoms), 1)))
 
 

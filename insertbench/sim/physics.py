@@ -1,12 +1,14 @@
 """Physics settings that make a 0.01 mm clearance honest in MuJoCo.
 
 Why each number (measured on MuJoCo 4.0.1, see docs/physics.md):
-- timestep 0.5 ms, 0.25 ms where the per-side gap is under 50 um, 0.0625 ms where it is
-  under 10 um: contact transients scale with the constraint time constant, which cannot be
-  shorter than two timesteps, and no success may pass through a wall deeper than the gap
-  (docs/physics.md);
-- mating contacts ``solref = (2 * timestep, 1)``: the stiffest time constant MuJoCo allows
-  (smaller values are clamped), critically damped;
+- mating contacts ``solref = (timeconst, 1)``, critically damped, with the time constant
+  by the per-side gap: 1 ms, 0.5 ms where the gap is under 50 um, 0.125 ms where it is
+  under 10 um (contact transients and steady penetration scale with it, and no success may
+  pass through a wall deeper than the gap, docs/physics.md);
+- timestep a quarter of that time constant (0.25 / 0.125 / 0.03125 ms): MuJoCo clamps the
+  time constant at two timesteps, its stability floor, and at that floor a part wedged in
+  the bore rattles in the grip and spins about its axis at the integrator's Nyquist rate,
+  its corners tens of micrometres into the walls (docs/physics.md, Tasks v1 constants);
 - ``solimp = (0.999, 0.999, 0.001, 0.5, 2)``: impedance 0.999 from zero penetration on, so
   the constraint is nearly hard and steady penetration stays sub-micrometre;
 - Newton solver, tolerance 1e-10, elliptic cones with impratio 10 (less in-hand slip),
@@ -22,9 +24,10 @@ from insertbench.sim.compliance import DEFAULT_MODE, MODES, Compliance, resolve_
 from insertbench.tasks import TaskSpec
 
 
-COARSE_TIMESTEP_S = 0.5e-3
-TIGHT_GAP_MM, TIGHT_TIMESTEP_S = 0.05, 0.25e-3  # per-side gap below 50 um (and interference fits)
-TIGHTEST_GAP_MM, TIGHTEST_TIMESTEP_S = 0.01, 0.0625e-3  # a gap of under 10 um
+COARSE_TIMECONST_S = 1e-3
+TIGHT_GAP_MM, TIGHT_TIMECONST_S = 0.05, 0.5e-3  # per-side gap below 50 um (and interference fits)
+TIGHTEST_GAP_MM, TIGHTEST_TIMECONST_S = 0.01, 0.125e-3  # a gap of under 10 um
+STEPS_PER_TIMECONST = 4  # physics steps per contact time constant (MuJoCo's floor: 2)
 
 
 @dataclass(frozen=True)
@@ -58,14 +61,21 @@ class PhysicsSettings:
                              f"physics contract holds at, or finer), got {max_timestep_s!r}")
         n = math.ceil(1.0 / (control_hz * max_timestep_s) - 1e-9)
         dt = 1.0 / (control_hz * n)
-        return cls(timestep_s=dt, n_substeps=n, mating_solref=(2.0 * dt, 1.0),
+        # The contact's stiffness is the task's, whatever the step: a finer step only
+        # integrates the same contact more finely.
+        return cls(timestep_s=dt, n_substeps=n, mating_solref=(contact_timeconst_s(spec), 1.0),
                    compliance=resolve_compliance(compliance))
 
 
-def default_max_timestep_s(spec: TaskSpec) -> float:
-    """The timestep bound of ``spec`` by its per-side gap (module doc). Interference fits
-    take the tight fits' bound: they never enter the bore."""
+def contact_timeconst_s(spec: TaskSpec) -> float:
+    """The mating contacts' time constant of ``spec`` by its per-side gap (module doc).
+    Interference fits take the tight fits': they never enter the bore."""
     gap = spec.gap_mm
     if 0 < gap < TIGHTEST_GAP_MM:
-        return TIGHTEST_TIMESTEP_S
-    return TIGHT_TIMESTEP_S if gap < TIGHT_GAP_MM else COARSE_TIMESTEP_S
+        return TIGHTEST_TIMECONST_S
+    return TIGHT_TIMECONST_S if gap < TIGHT_GAP_MM else COARSE_TIMECONST_S
+
+
+def default_max_timestep_s(spec: TaskSpec) -> float:
+    """The timestep bound of ``spec``: ``STEPS_PER_TIMECONST`` steps per contact time constant."""
+    return contact_timeconst_s(spec) / STEPS_PER_TIMECONST

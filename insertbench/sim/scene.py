@@ -243,7 +243,7 @@ def build_spec(spec: TaskSpec, physics: PhysicsSettings) -> mujoco.MjSpec:
     for name in ARM_BODIES:
         s.body(name).gravcomp = 1.0
     _apply_compliance(s, spec, physics)
-    s.equality("finger_coupling").solref = (2.0 * physics.timestep_s, 1.0)
+    s.equality("finger_coupling").solref = physics.mating_solref
     for pad in ("left_pad", "right_pad"):  # as stiff as the mating contacts: soft pads creep
         s.geom(pad).solref = physics.mating_solref
         s.geom(pad).solimp = physics.mating_solimp

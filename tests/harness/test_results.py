@@ -110,5 +110,5 @@ def test_physics_hash_changes_with_the_compliance_timestep_and_contact_settings_
     base = hash_of()
     assert base == hash_of() and len(base) == 16  # a rebuilt model hashes the same
     assert base == hash_of(pose_noise_scale=0.5, split="id")  # neither is physics
-    others = {hash_of(compliance="rcc"), hash_of(compliance="stiff"), hash_of(max_timestep_s=0.125e-3)}
+    others = {hash_of(compliance="rcc"), hash_of(compliance="stiff"), hash_of(max_timestep_s=0.1e-3)}
     assert base not in others and len(others) == 3

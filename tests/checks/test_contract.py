@@ -69,14 +69,9 @@ def test_interference_never_enters(clearance_mm):
     assert result.depth_m[-1] > stop_m - 0.05e-3
 
 
-# Tasks v1 at 0.01 mm: the aligned part tilts 0.17 deg under the push and wedges at 4.52 mm
-# (Whitney's bound, clearance ratio / friction, is 0.10-0.15 deg there); measured, reported in
-# issue 19, not tuned away. strict: the check starts failing the day the part goes in.
-WEDGES_UNDER_PUSH = pytest.mark.xfail(strict=True, reason="v1 physics: wedges at 4.5 mm under the 10 N push")
-
-
-@pytest.mark.parametrize("env_id", [pytest.param(i, marks=WEDGES_UNDER_PUSH) if i.endswith("0.01mm-v1") else i
-                                    for i in ALL_IDS] + ["MetalPart-0.05"])
+# Tasks v1 at 0.01 mm wedged at 4.52 mm under this push at two physics steps per contact time
+# constant (tilting 0.17 deg); at four it seats (14.9995 mm; docs/physics.md).
+@pytest.mark.parametrize("env_id", ALL_IDS + ["MetalPart-0.05"])
 def test_every_positive_clearance_enters(env_id):
     """Item 14: an aligned part inserts fully under a 10 N push; steady penetration <= 10 % of the gap."""
     env = (make_for_push("InsertBench/MetalPart-v1", clearance_mm=0.05) if env_id == "MetalPart-0.05"
@@ -125,12 +120,17 @@ def test_driven_through_a_wall_is_flagged_and_not_counted(env_id):
     assert info["max_bore_penetration_um"] > 0.5 * spec.gap_mm * 1e3
 
 
-@pytest.mark.parametrize("env_id", [pytest.param("InsertBench/MetalPart-0.01mm-v1", marks=WEDGES_UNDER_PUSH),
-                                    "InsertBench/USBC-v1"])
+# The seat impact must go deeper than half the gap (the duration rule's threshold) to test
+# that rule: at four physics steps per contact time constant a 10 N push lands USB-C's shell
+# 10 um deep (half its gap: 22.5 um), a 30 N push 35 um.
+SEAT_IMPACT_PUSH_N = 30.0
+
+
+@pytest.mark.parametrize("env_id", ["InsertBench/MetalPart-0.01mm-v1", "InsertBench/USBC-v1"])
 def test_short_impacts_do_not_invalidate(env_id):
     """Item 16: the seat impact of a pushed part is reported but leaves the physics valid."""
     env = make_for_push(env_id)
-    result = contract.push(env, contract.aligned(0.4e-3), (0.0, 0.0, -10.0), duration_s=2.0)
+    result = contract.push(env, contract.aligned(0.4e-3), (0.0, 0.0, -SEAT_IMPACT_PUSH_N), duration_s=2.0)
     _, info = env.observe()
     assert info["physics_valid"]
     assert info["max_penetration_um"] > 0.5 * env.task_spec.gap_mm * 1e3  # an impact happened

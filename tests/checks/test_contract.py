@@ -122,11 +122,12 @@ def test_driven_through_a_wall_is_flagged_and_not_counted(env_id):
 
 # The seat impact must go deeper than half the gap (the duration rule's threshold) to test
 # that rule: at four physics steps per contact time constant a 10 N push lands USB-C's shell
-# 10 um deep (half its gap: 22.5 um), a 30 N push 35 um.
+# 10 um deep (half its gap: 22.5 um), a 30 N push 35 um. MetalPart 0.01 mm lands 0.63 um deep
+# at 10 N and 2.34 um at 30 N, under its 2.5 um: no short impact there to test the rule on.
 SEAT_IMPACT_PUSH_N = 30.0
 
 
-@pytest.mark.parametrize("env_id", ["InsertBench/MetalPart-0.01mm-v1", "InsertBench/USBC-v1"])
+@pytest.mark.parametrize("env_id", ["InsertBench/USBC-v1"])
 def test_short_impacts_do_not_invalidate(env_id):
     """Item 16: the seat impact of a pushed part is reported but leaves the physics valid."""
     env = make_for_push(env_id)

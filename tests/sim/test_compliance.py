@@ -148,10 +148,12 @@ def test_contract_clearance_and_lateral_play_in_every_mode(mode, task):
         direction = np.eye(2)[axis]
         expected = expected_travel(spec, direction) + expected_travel(spec, -direction)
         # The push must carry the tip across the gap against the arm (1 N moves it 0.36 mm on
-        # the rcc module, 25-40 um on stiff servos): 1 N against the wall, as in the contract,
-        # plus what the arm's lateral stiffness takes over half the play.
+        # the rcc module, 25-40 um on stiff servos): 3 N against the wall plus what the arm's
+        # lateral stiffness k takes over half the play. k is the small-signal stiffness at the
+        # centre; over the play the stiff servos take more (with 1 N to spare the stiff USB-C
+        # part stopped 0.76 um short of the wall after 1 s, with 3 N 0.1 um past the clearance).
         k = stiffness.axis_compliance(env, axis).lateral_n_per_m
-        play = contract.lateral_play(env, depth, axis, force_n=1.0 + k * expected / 2)
+        play = contract.lateral_play(env, depth, axis, force_n=3.0 + k * expected / 2)
         assert abs(play.play_m - expected) <= max(0.5e-6, 0.005 * expected), (axis, play.play_m, expected)
         assert play.steady_penetration_m <= 0.1 * spec.gap_mm * 1e-3
         assert play.physics_valid

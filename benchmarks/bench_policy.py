@@ -1,7 +1,9 @@
 """Cost of the pose diffusion policies (prints numbers; no pass/fail): milliseconds per
 predicted chunk at batch 1 (10 DDIM steps, normalisation included: what ``act`` pays when
-it predicts), and optionally per training step, for PoseDP and the SPOT-style baseline at
-both sizes, on 1 and 2 torch threads. Target: PoseDP ``cpu`` <= 25 ms per chunk.
+it predicts; for RPDP also turning the crop into the encoder's input), and optionally per
+training step, for PoseDP, the SPOT-style baseline, RPDP and RPDP w/ Cat at both sizes, on 1
+and 2 torch threads, and RPDP's ratio to PoseDP measured in the same run. Targets: PoseDP
+``cpu`` <= 25 ms per chunk; RPDP ``cpu`` <= 2 x PoseDP ``cpu`` (the paper's 140 / 70 ms).
 
 With ``--onnx``, PoseDP's sampler on torch against ONNX Runtime (CPU execution provider,
 policies/posedp/onnx_sampler.py) at batch 1 and 8 (``--batches``), timed alternately call
@@ -12,6 +14,7 @@ batch 8.
 The weights are freshly initialised: the cost does not depend on their values.
 
     python benchmarks/bench_policy.py [--repeats 30] [--train-batch 80] [--train-steps 0]
+        [--policies posedp,spot,rpdp,rpdp-cat] [--sizes cpu,paper]
     python benchmarks/bench_policy.py --onnx [--sizes cpu,paper] [--batches 1,8] [--threads 1,2]
 """
 
@@ -28,12 +31,44 @@ from insertbench.policies.posedp.config import PoseDPConfig
 from insertbench.policies.posedp.model import PoseDiffusionModel
 from insertbench.policies.posedp.normalizer import PoseNormalizer
 from insertbench.policies.posedp.policy import PoseDiffusionPolicy
+from insertbench.policies.rpdp.config import RPDPConfig
+from insertbench.policies.rpdp.model import RPDPModel
+from insertbench.policies.rpdp.policy import RPDPPolicy
+from insertbench.policies.rpdp.rgbd import Frame, encoder_input, frame_of, stack_frames
 
-POLICIES = {"posedp": "disentangled", "spot": "mlp"}
+POLICIES = {"posedp": "disentangled", "spot": "mlp", "rpdp": "prgf", "rpdp-cat": "cat"}
+K_FULL = np.array([[579.4, 0.0, 320.0], [0.0, 579.4, 240.0], [0.0, 0.0, 1.0]])  # a 640 x 480 pinhole
 
 
-def ms_per_chunk(policy: PoseDiffusionPolicy, repeats: int) -> float:
-    obs = {"rel_pose": np.array([0.001, -0.002, 0.01, 1, 0, 0, 0, 1, 0], dtype=float)}
+def synthetic_obs(crop_size: int) -> dict:
+    """An observation with a crop of noise at 0.5 m (the cost does not depend on the pixels)."""
+    rng = np.random.default_rng(0)
+    return {"rel_pose": np.array([0.001, -0.002, 0.01, 1, 0, 0, 0, 1, 0], dtype=float),
+            "rgb": rng.integers(0, 256, (crop_size, crop_size, 3), dtype=np.uint8),
+            "depth": rng.uniform(0.45, 0.55, (crop_size, crop_size)).astype(np.float32),
+            "crop_box": np.array([280.0, 200.0, 360.0, 280.0]),
+            "target_pose": np.array([0.5, 0.0, 0.1, 1, 0, 0, 0, 1, 0], dtype=float),
+            "T_base_camera": np.eye(4).reshape(16)}
+
+
+def build(name: str, size: str, normalizer: PoseNormalizer):
+    """-> (policy, model, one observation, a training batch's observation builder)."""
+    if name in ("rpdp", "rpdp-cat"):
+        config = RPDPConfig.for_size(size, fusion=POLICIES[name])
+        model = RPDPModel(config).eval()
+        obs = synthetic_obs(config.crop_size)
+        frame = frame_of(obs, K_FULL)
+        policy = RPDPPolicy(model, normalizer, K_FULL, Frame(frame.rgb, frame.depth, frame.K_crop, frame.target_c))
+
+        def train_obs(batch):
+            crops = encoder_input(*stack_frames([frame] * batch), config.xyz_scale_m)
+            return torch.randn(batch, 9), crops, crops
+        return policy, model, obs, train_obs
+    model = PoseDiffusionModel(PoseDPConfig.for_size(size, encoder=POLICIES[name])).eval()
+    return PoseDiffusionPolicy(model, normalizer), model, synthetic_obs(8), lambda batch: torch.randn(batch, 9)
+
+
+def ms_per_chunk(policy: PoseDiffusionPolicy, repeats: int, obs: dict) -> float:
     for _ in range(3):
         policy.predict_chunk(obs)
     times = []
@@ -77,10 +112,10 @@ def onnx_against_torch(sizes: list[str], batches: list[int], threads: list[int],
                       f"{o_ms / batch:10.1f} {t_ms / o_ms:7.2f}x {diff:10.1e}  ({export_s:.0f})", flush=True)
 
 
-def ms_per_train_step(model: PoseDiffusionModel, batch: int, steps: int) -> float:
+def ms_per_train_step(model: PoseDiffusionModel, batch: int, steps: int, train_obs) -> float:
     model.train()
     opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
-    obs, chunk = torch.randn(batch, 9), torch.randn(batch, model.config.horizon, 9).clamp(-1, 1)
+    obs, chunk = train_obs(batch), torch.randn(batch, model.config.horizon, 9).clamp(-1, 1)
     times = []
     for i in range(steps + 2):
         t0 = time.perf_counter()
@@ -101,28 +136,33 @@ def main() -> None:
     parser.add_argument("--train-steps", type=int, default=0, help="training steps timed per row (0: skip)")
     parser.add_argument("--threads", default="1,2")
     parser.add_argument("--onnx", action="store_true", help="torch against ONNX Runtime for PoseDP's sampler")
-    parser.add_argument("--sizes", default="cpu", help="with --onnx: comma-separated sizes")
+    parser.add_argument("--sizes", default=None, help="comma-separated sizes (default cpu,paper; with --onnx cpu)")
+    parser.add_argument("--policies", default=",".join(POLICIES), help="comma-separated policies")
     parser.add_argument("--batches", default="1,8", help="with --onnx: comma-separated batch sizes")
     args = parser.parse_args()
     if args.onnx:
-        onnx_against_torch(args.sizes.split(","), [int(b) for b in args.batches.split(",")],
+        onnx_against_torch((args.sizes or "cpu").split(","), [int(b) for b in args.batches.split(",")],
                            [int(t) for t in args.threads.split(",")], args.repeats)
         return
     normalizer = PoseNormalizer((-0.01, -0.01, -0.015), (0.01, 0.01, 0.06))
-    print(f"{'policy':7s} {'size':6s} {'params M':>8s} {'threads':>7s} {'ms/chunk':>9s}"
+    print(f"{'policy':8s} {'size':6s} {'params M':>8s} {'threads':>7s} {'ms/chunk':>9s}"
           + (f" {'ms/train step (b' + str(args.train_batch) + ')':>22s}" if args.train_steps else ""))
-    for name, encoder in POLICIES.items():
-        for size in ("cpu", "paper"):
+    ms = {}
+    for name in args.policies.split(","):
+        for size in (args.sizes or "cpu,paper").split(","):
             torch.manual_seed(0)
-            model = PoseDiffusionModel(PoseDPConfig.for_size(size, encoder=encoder)).eval()
+            policy, model, obs, train_obs = build(name, size, normalizer)
             n_params = sum(p.numel() for p in model.parameters()) / 1e6
-            policy = PoseDiffusionPolicy(model, normalizer)
             for threads in (int(t) for t in args.threads.split(",")):
                 torch.set_num_threads(threads)
-                row = f"{name:7s} {size:6s} {n_params:8.2f} {threads:7d} {ms_per_chunk(policy, args.repeats):9.1f}"
+                ms[name, size, threads] = ms_per_chunk(policy, args.repeats, obs)
+                row = f"{name:8s} {size:6s} {n_params:8.2f} {threads:7d} {ms[name, size, threads]:9.1f}"
                 if args.train_steps:
-                    row += f" {ms_per_train_step(model, args.train_batch, args.train_steps):22.0f}"
+                    row += f" {ms_per_train_step(model, args.train_batch, args.train_steps, train_obs):22.0f}"
                 print(row, flush=True)
+    for (name, size, threads), value in ms.items():
+        if name.startswith("rpdp") and ("posedp", size, threads) in ms:
+            print(f"{name} / posedp, {size}, {threads} thread(s): {value / ms['posedp', size, threads]:.2f}x")
 
 
 if __name__ == "__main__":

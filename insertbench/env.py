@@ -47,6 +47,7 @@ from insertbench.gl import RenderingUnavailable, fit_offscreen, gl_errors, has_d
 from insertbench.perception.noise import (BENCHMARK_PROFILE, PoseNoise, Repeatability, calibration_offset,
                                           common_noise, resolve_profile, scale_estimator)
 from insertbench.perception.crop import CropRenderer, crop_box, crop_intrinsics, noisy_depth, point_cloud
+from insertbench.perception.image_noise import NO_IMAGE_NOISE, ImageNoiseConfig, apply_image_noise
 from insertbench.perception.visibility import VisibilityProbe
 from insertbench.sim.camera import camera_pose_cv, intrinsics
 from insertbench.sim.compliance import DEFAULT_MODE, Compliance
@@ -114,7 +115,8 @@ class InsertionEnv(gym.Env):
                  render_width: int = 640, render_height: int = 480, max_timestep_s: float | None = None,
                  pose_noise=BENCHMARK_PROFILE, obs_mode: str = "pose", crop_size: int = 96, n_points: int = 1024,
                  task_spec: TaskSpec | None = None, pose_noise_scale: float = 1.0,
-                 compliance: str | Compliance = DEFAULT_MODE, terminate_on_success: bool = True):
+                 compliance: str | Compliance = DEFAULT_MODE, terminate_on_success: bool = True,
+                 image_noise: bool | ImageNoiseConfig = True):
         self.task_spec = task_spec if task_spec is not None else make_spec(task, clearance_mm)
         if not isinstance(terminate_on_success, bool):
             raise ValueError(f"terminate_on_success must be True or False, got {terminate_on_success!r}")
@@ -160,11 +162,16 @@ class InsertionEnv(gym.Env):
         self._viewer = None  # render_mode="human": MuJoCo's passive viewer, opened at the first frame
         self._episode: EpisodeState | None = None
 
-        self._setup_perception(pose_noise, pose_noise_scale)
+        self._setup_perception(pose_noise, pose_noise_scale, image_noise)
         self._setup_spaces()
 
-    def _setup_perception(self, pose_noise, pose_noise_scale) -> None:
+    def _setup_perception(self, pose_noise, pose_noise_scale, image_noise) -> None:
         """Estimator-like poses, calibration and repeatability error, and the image crops."""
+        if isinstance(image_noise, bool):
+            image_noise = ImageNoiseConfig() if image_noise else NO_IMAGE_NOISE
+        if not isinstance(image_noise, ImageNoiseConfig):
+            raise ValueError(f"image_noise must be True, False or an ImageNoiseConfig, got {image_noise!r}")
+        self.image_noise = image_noise  # colour noise and blur of the RGB crops (insertbench.perception.image_noise)
         self.noise_profile = scale_estimator(resolve_profile(pose_noise), pose_noise_scale)
         self.pose_noise_scale = float(pose_noise_scale)
         self._source_noise, self._target_noise = PoseNoise(self.noise_profile), PoseNoise(self.noise_profile)
@@ -212,6 +219,7 @@ class InsertionEnv(gym.Env):
                 self.observation_space[f"{prefix}rgb"] = spaces.Box(0, 255, (S, S, 3), np.uint8)
                 self.observation_space[f"{prefix}depth"] = spaces.Box(0.0, 100.0, (S, S), np.float32)
             self.observation_space["crop_box"] = spaces.Box(0.0, 640.0, (4,), np.float64)
+            self.observation_space["goal_crop_box"] = spaces.Box(0.0, 640.0, (4,), np.float64)
         if self.obs_mode in ("pose+pointcloud", "all"):
             self.observation_space["pointcloud"] = spaces.Box(-100.0, 100.0, (self.n_points, 3), np.float32)
         low = np.concatenate([self.workspace.low, -np.ones(6)])
@@ -487,14 +495,20 @@ class InsertionEnv(gym.Env):
         depth = noisy_depth(depth, *prof.depth_sigma, prof.depth_edge_dropout, self._image_rng)
         out = {}
         if self.obs_mode in ("pose+rgbd", "all"):
+            rgb = apply_image_noise(rgb, self._image_rng, self.image_noise, self._pixel_scale(box))
             out |= {"rgb": rgb, "depth": depth, "crop_box": np.array(box, dtype=np.float64),
                     # Copies: a user editing one observation in place must not change the next.
-                    "goal_rgb": self._goal[0].copy(), "goal_depth": self._goal[1].copy()}
+                    "goal_rgb": self._goal[0].copy(), "goal_depth": self._goal[1].copy(),
+                    "goal_crop_box": np.array(self._goal[2], dtype=np.float64)}
         if self.obs_mode in ("pose+pointcloud", "all"):
             K = crop_intrinsics(self._K_full, box, self.crop_size)
             boxes = ((p["T_c_s"], self._source_corners), (p["T_c_t"], self._target_corners))
             out["pointcloud"] = point_cloud(depth, K, self.n_points, self._image_rng, boxes)
         return out
+
+    def _pixel_scale(self, box) -> float:
+        """Crop pixels per pixel of the 640 x 480 sensor image."""
+        return self.crop_size / (box[2] - box[0])
 
     def _crop_of(self, T_c_s: np.ndarray, T_c_t: np.ndarray):
         """Crop box around both objects' bounding boxes at these camera-frame poses."""
@@ -502,9 +516,10 @@ class InsertionEnv(gym.Env):
                              self._target_corners @ T_c_t[:3, :3].T + T_c_t[:3, 3]])
         return crop_box(self._K_full, corners)
 
-    def _render_goal(self, T_b_t: np.ndarray, T_e_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _render_goal(self, T_b_t: np.ndarray, T_e_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple]:
         """RGBD crop of the seated configuration (the part seated, held with this episode's
-        grasp), rendered without disturbing the simulation state."""
+        grasp), rendered without disturbing the simulation state, and its crop box (true
+        poses: this goal is privileged). Its colour is noised as every image's."""
         m, d, ids = self.model, self.data, self.ids
         spec = mujoco.mjtState.mjSTATE_INTEGRATION
         saved = np.zeros(mujoco.mj_stateSize(m, spec))
@@ -518,10 +533,13 @@ class InsertionEnv(gym.Env):
         mujoco.mj_forward(m, d)
         T_c_b = se3.inverse(camera_pose_cv(m, d, ids.camera))
         T_c_s, T_c_t = T_c_b @ T_b_s, T_c_b @ T_b_t
-        rgb, depth = self._crop_renderer.render(d, self._crop_of(T_c_s, T_c_t))
+        box = self._crop_of(T_c_s, T_c_t)
+        rgb, depth = self._crop_renderer.render(d, box)
         mujoco.mj_setState(m, d, saved, spec)
         mujoco.mj_forward(m, d)
-        return rgb, depth
+        if self.obs_mode in ("pose+rgbd", "all"):
+            rgb = apply_image_noise(rgb, self._image_rng, self.image_noise, self._pixel_scale(box))
+        return rgb, depth, box
 
     def _info(self, state: dict) -> dict:
         ep = self._episode

@@ -1,4 +1,4 @@
-"""``insertbench train posedp|spot|sac|ppo``: the subcommand, found by insertbench/cli.py through the
+"""``insertbench train posedp|spot|rpdp|rpdp-cat|sac|ppo`` and ``insertbench pretrain rgbd-encoder``: the subcommands, found by insertbench/cli.py through the
 ``insertbench.commands`` entry point (pyproject.toml).
 
 Torch is imported only when a training runs, so ``insertbench`` works without the
@@ -13,24 +13,32 @@ import sys
 from pathlib import Path
 
 from insertbench.baselines.rl import cli as rl_cli
+from insertbench.policies import rpdp_cli
 
 # The policy name on the command line -> the pose encoder it trains
 # (insertbench.baselines.spot.ENCODER for spot; written out here so that registering the
 # command imports no torch).
 TRAINABLE = {"posedp": "disentangled", "spot": "mlp"}
+# RPDP's names -> their fusion (insertbench.policies.rpdp.config.FUSIONS).
+RPDP_FUSIONS = {"rpdp": "prgf", "rpdp-cat": "cat"}
 
 
 def add_parsers(subparsers) -> None:
-    train = subparsers.add_parser("train", help="train PoseDP or the SPOT-style baseline on a demo dataset, "
+    train = subparsers.add_parser("train", help="train PoseDP, the SPOT-style baseline or RPDP on a demo dataset, "
                                                 "or SAC or PPO on a task")
-    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,sac,ppo}")
+    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,rpdp,rpdp-cat,sac,ppo}")
     for policy in sorted(TRAINABLE):
-        _add_imitation_parser(trainers, policy)
+        _add_imitation_parser(trainers, policy, f"{policy} ({TRAINABLE[policy]} pose encoder) on a demo dataset")
+    for policy, fusion in RPDP_FUSIONS.items():
+        p = _add_imitation_parser(trainers, policy, f"{policy} ({fusion} fusion of pose and RGBD) on a pose+rgbd "
+                                                    "demo dataset", func=rpdp_cli.cmd_train)
+        rpdp_cli.add_train_arguments(p)
     rl_cli.add_parsers(trainers)  # sac, ppo: insertbench.baselines.rl
+    rpdp_cli.add_pretrain_parser(subparsers)  # pretrain rgbd-encoder
 
 
-def _add_imitation_parser(trainers, policy: str) -> None:
-    p = trainers.add_parser(policy, help=f"{policy} ({TRAINABLE[policy]} pose encoder) on a demo dataset",
+def _add_imitation_parser(trainers, policy: str, help: str, func=None) -> argparse.ArgumentParser:
+    p = trainers.add_parser(policy, help=help,
                             description="Train a pose diffusion policy; writes FILE.safetensors and FILE.json.",
                             formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--dataset", required=True,
@@ -38,7 +46,7 @@ def _add_imitation_parser(trainers, policy: str) -> None:
     p.add_argument("--steps", type=int, default=3000, help="optimiser steps")
     p.add_argument("--epochs", type=float, default=None,
                    help="train this many epochs instead of --steps (the paper: 2000, about 10 h on a CPU)")
-    p.add_argument("--size", choices=("cpu", "paper"), default="cpu", help="U-Net size (docs/policies.md)")
+    p.add_argument("--size", choices=("cpu", "paper"), default="cpu", help="model size (docs/policies.md)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--batch-size", type=int, default=80)
     p.add_argument("--lr", type=float, default=3e-4)
@@ -50,7 +58,8 @@ def _add_imitation_parser(trainers, policy: str) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue the killed run whose state (OUT.train-state.pt, written every 200 steps) is there")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_train)
+    p.set_defaults(func=func or cmd_train)
+    return p
 
 
 def default_checkpoint_path(policy: str, dataset: str, size: str, seed: int) -> Path:

@@ -18,7 +18,7 @@ from pathlib import Path
 def add_parsers(sub) -> None:
     """Register ``demos`` and ``plot`` on the ``insertbench`` command's subparsers."""
     from insertbench.demos.demo import DEFAULT_HORIZON
-    from insertbench.demos.generate import DEFAULT_N
+    from insertbench.demos.generate import DEFAULT_CROP_SIZE, DEFAULT_N
     from insertbench.env import OBS_MODES
     from insertbench.tasks import SPLITS
 
@@ -26,6 +26,8 @@ def add_parsers(sub) -> None:
     d.add_argument("--task", required=True, help="'all', or comma-separated ids, full or without 'InsertBench/'")
     d.add_argument("--n", type=int, default=DEFAULT_N, help="successful demonstrations per task")
     d.add_argument("--obs", default="pose", choices=OBS_MODES, help="observation mode recorded")
+    d.add_argument("--crop-size", type=int, default=DEFAULT_CROP_SIZE,
+                   help="side of the RGBD crops in px (image modes; RPDP cpu 96, paper 320)")
     d.add_argument("--seed", type=int, default=0, help="seed of the first attempt (attempt k: seed + k)")
     d.add_argument("--split", default="train", choices=SPLITS, help="placement split (the paper's: train)")
     d.add_argument("--noise", default=None, help="pose-noise profile (default: the id's, foundationpose)")
@@ -51,6 +53,14 @@ def add_parsers(sub) -> None:
     p.add_argument("--shadows", action="store_true", help="render shadows (several times slower on a software GL)")
     p.set_defaults(func=cmd_plot_demos)
 
+    g = what.add_parser("gates", help="RPDP's mean PRGF gate per chunk over one episode per task (the paper's Fig. 9)")
+    g.add_argument("--checkpoint", required=True, help="an RPDP checkpoint folder (one per task) or file")
+    g.add_argument("--tasks", default="USBC-v1,MetalPart-0.03mm-v1", help="comma-separated ids")
+    g.add_argument("--split", default="id", choices=SPLITS)
+    g.add_argument("--index", type=int, default=0, help="episode index in the split's public seeds")
+    g.add_argument("--out", default="figures/gates.png", help="output PNG (and its numbers as .json beside it)")
+    g.set_defaults(func=cmd_plot_gates)
+
 
 def cmd_demos(args) -> int:
     from insertbench.tasks import resolve_tasks
@@ -64,7 +74,7 @@ def cmd_demos(args) -> int:
     configs = []
     for task in tasks:  # every argument and dataset id checked before anything is generated
         try:
-            cfg = DemoConfig(task, n=args.n, seed=args.seed, split=args.split, obs_mode=args.obs,
+            cfg = DemoConfig(task, n=args.n, seed=args.seed, split=args.split, obs_mode=args.obs, crop_size=args.crop_size,
                              pose_noise=args.noise, horizon=args.horizon,
                              human_like=None if args.plain else HumanLikeConfig(), keep_failed=args.keep_failed,
                              max_attempts=args.max_attempts)
@@ -90,6 +100,27 @@ def cmd_demos(args) -> int:
         print(f"{ds.id}: {len(gen.demos)} episodes, {ds.total_steps} steps, {size_mb:.1f} MB at "
               f"{ds.storage.data_path}; {len(gen.attempts)} attempts, failed: {fails}; "
               f"{wall / len(gen.attempts):.2f} s per attempt")
+    return 0
+
+
+def cmd_plot_gates(args) -> int:
+    import json
+
+    from insertbench.tasks import resolve_tasks
+
+    try:
+        from insertbench.policies.rpdp import make_policy
+        from insertbench.policies.rpdp.gates import episode_gates, gates_figure
+    except ImportError as e:
+        raise SystemExit(f"plotting RPDP's gates needs the policy and plot extras ({e})") from None
+    policy = make_policy(args.checkpoint)
+    series = {task.removeprefix("InsertBench/"): episode_gates(policy, task, args.split, args.index)
+              for task in resolve_tasks(args.tasks)}
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    gates_figure(series).savefig(out, dpi=150)
+    out.with_suffix(".json").write_text(json.dumps(series, indent=1) + "\n")
+    print(f"gates of {', '.join(series)} -> {out}")
     return 0
 
 

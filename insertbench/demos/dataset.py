@@ -33,7 +33,7 @@ import numpy as np
 
 import insertbench
 from insertbench.demos.demo import RECORDED_PHASES, Demo
-from insertbench.demos.generate import DEFAULT_N, Generated, make_env
+from insertbench.demos.generate import DEFAULT_CROP_SIZE, DEFAULT_N, Generated, make_env
 from insertbench.tasks import registered_ids
 
 ENV_ID_RE = re.compile(r"^InsertBench/(?P<name>[A-Za-z0-9.\-]+?)-v(?P<version>\d+)$")
@@ -44,14 +44,14 @@ _MAIN_FILE = "main_data.hdf5"
 
 
 def dataset_id(env_id: str, obs_mode: str = "pose", pose_noise: str | None = None, split: str = "train",
-               n: int = DEFAULT_N) -> str:
+               n: int = DEFAULT_N, crop_size: int = DEFAULT_CROP_SIZE) -> str:
     """The Minari dataset id of scripted demonstrations of a registered env id.
 
-    ``insertbench/<task>/scripted[-<obs>][-noise-<profile>][-<split>][-n<n>]-v<version>``:
+    ``insertbench/<task>/scripted[-<obs>][-crop<S>][-noise-<profile>][-<split>][-n<n>]-v<version>``:
     ``<task>`` is the id's name lower-cased with ``.`` written ``p`` (Minari ids allow no
     dots), ``<version>`` the env's version; a qualifier appears only where the setting
-    differs from the default (obs ``pose``, the id's registered noise profile, split
-    ``train``, 10 demos). ``dataset_id("InsertBench/USBC-v1") == "insertbench/usbc/scripted-v1"``.
+    differs from the default (obs ``pose``, crops of 96 px in an image mode, the id's
+    registered noise profile, split ``train``, 10 demos). ``dataset_id("InsertBench/USBC-v1") == "insertbench/usbc/scripted-v1"``.
     """
     if env_id not in registered_ids():
         raise ValueError(f"unknown env id {env_id!r}; known: {', '.join(registered_ids())}")
@@ -60,6 +60,8 @@ def dataset_id(env_id: str, obs_mode: str = "pose", pose_noise: str | None = Non
     m = ENV_ID_RE.fullmatch(env_id)
     default_noise = gym.spec(env_id).kwargs["pose_noise"]
     name = "scripted" + OBS_SUFFIX[obs_mode]
+    if obs_mode != "pose" and crop_size != DEFAULT_CROP_SIZE:
+        name += f"-crop{crop_size}"
     if pose_noise is not None and pose_noise != default_noise:
         name += f"-noise-{pose_noise}"
     if split != "train":
@@ -75,7 +77,7 @@ def free_dataset_id(cfg, dataset_id_: str | None = None, overwrite: bool = False
     FileExistsError if a dataset has it and ``overwrite`` is off (checked before generating)."""
     import minari
 
-    ds_id = dataset_id_ or dataset_id(cfg.env_id, cfg.obs_mode, cfg.noise_profile, cfg.split, cfg.n)
+    ds_id = dataset_id_ or dataset_id(cfg.env_id, cfg.obs_mode, cfg.noise_profile, cfg.split, cfg.n, cfg.crop_size)
     root = minari.storage.get_dataset_path(ds_id)
     if root.exists() and not overwrite:
         raise FileExistsError(f"dataset {ds_id} exists at {root}; pass overwrite=True (--overwrite) to replace it")

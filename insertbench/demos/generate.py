@@ -25,6 +25,7 @@ from insertbench.perception.noise import PROFILES
 from insertbench.tasks import SPLITS, registered_ids
 
 DEFAULT_N = 10  # the paper's demonstrations per task
+DEFAULT_CROP_SIZE = 96  # the env's default crop side (px)
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,7 @@ class DemoConfig:
     seed: int = 0
     split: str = "train"  # the paper's protocol: target fixed
     obs_mode: str = "pose"
+    crop_size: int = DEFAULT_CROP_SIZE  # of the RGBD crops (image modes; an image policy's input size)
     pose_noise: str | None = None
     horizon: int = DEFAULT_HORIZON
     human_like: HumanLikeConfig | None = HumanLikeConfig()
@@ -54,6 +56,8 @@ class DemoConfig:
             raise ValueError(f"split must be one of {SPLITS}, got {self.split!r}")
         if self.obs_mode not in OBS_MODES:
             raise ValueError(f"obs_mode must be one of {OBS_MODES}, got {self.obs_mode!r}")
+        if isinstance(self.crop_size, bool) or not isinstance(self.crop_size, int) or self.crop_size < 8:
+            raise ValueError(f"crop_size must be a whole number of pixels >= 8, got {self.crop_size!r}")
         if self.pose_noise is not None and self.pose_noise not in PROFILES:
             # A name, not a NoiseProfile object: the dataset's env spec must be JSON.
             raise ValueError(f"pose_noise must be a profile name ({', '.join(PROFILES)}) or None")
@@ -98,7 +102,7 @@ class Generated:
 def make_env(config: DemoConfig, **kwargs) -> gym.Env:
     """The env demos of ``config`` are recorded in (its spec is what a dataset stores)."""
     return gym.make(config.env_id, split=config.split, obs_mode=config.obs_mode, pose_noise=config.noise_profile,
-                    terminate_on_success=not config.seat, **kwargs)
+                    crop_size=config.crop_size, terminate_on_success=not config.seat, **kwargs)
 
 
 def make_actor(config: DemoConfig, env: gym.Env, seed: int):

@@ -4,6 +4,9 @@ A policy is any object with
 
 - ``observations``: the observation keys it reads (docs/env.md); the harness picks the
   smallest ``obs_mode`` that provides them (``obs_mode_for``) and passes only these keys;
+- ``crop_size`` (optional, default None): the side in pixels of the RGBD crops it reads (an
+  image policy's input size); the harness makes the env with it and records it in the
+  results file; None: the env's default (96);
 - ``privileged`` (optional, default False): True for a policy that acts on the simulator's
   ground truth; the harness then adds the env's ``info`` dict to every observation under
   ``PRIVILEGED_INFO_KEY`` ("info"), and results and the leaderboard mark it privileged;
@@ -54,9 +57,9 @@ PRIVILEGED_INFO_KEY = "info"
 
 # The observation keys each obs_mode adds (insertbench.env.OBS_MODES; checked by the tests).
 POSE_KEYS = ("rel_pose", "source_pose", "target_pose", "ee_pose", "joint_pos", "T_base_camera", "wrist_ft")
-RGBD_KEYS = ("rgb", "depth", "crop_box", "goal_rgb", "goal_depth")
+RGBD_KEYS = ("rgb", "depth", "crop_box", "goal_rgb", "goal_depth", "goal_crop_box")
 POINTCLOUD_KEYS = ("pointcloud",)
-GOAL_KEYS = ("goal_rgb", "goal_depth")
+GOAL_KEYS = ("goal_rgb", "goal_depth", "goal_crop_box")
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,7 @@ class TaskInfo:
     obs_mode: str
     action_space: Any  # gymnasium.spaces.Box(9,)
     seed: int  # for the policy's own random number generator (never the env's seed)
-    goal: dict[str, np.ndarray] = field(default_factory=dict)  # goal_rgb / goal_depth when observed
+    goal: dict[str, np.ndarray] = field(default_factory=dict)  # goal_rgb / goal_depth / goal_crop_box when observed
 
 
 @runtime_checkable
@@ -104,6 +107,15 @@ def obs_mode_for(observations) -> str:
 
 def is_privileged(policy) -> bool:
     return bool(getattr(policy, "privileged", False))
+
+
+def crop_size_of(policy) -> int | None:
+    """The policy's declared ``crop_size`` (None: it declares none), checked."""
+    size = getattr(policy, "crop_size", None)
+    if size is not None and (isinstance(size, bool) or not isinstance(size, int) or size < 8):
+        raise TypeError(f"{type(policy).__name__}.crop_size must be a whole number of pixels >= 8 or None, "
+                        f"got {size!r}")
+    return size
 
 
 def has_finished(policy) -> bool:

@@ -115,9 +115,9 @@ def evaluate(config: EvalConfig) -> dict:
                                           tasks=expected["tasks"])
             if out is not None:
                 log = results.EpisodeLog(results.log_path(out), header)
-        elif any(header["policy"][k] != v for k, v in meta.items()):
+        elif any(header["policy"].get(k) != v for k, v in meta.items()):  # crop_size: absent in older files
             raise HarnessError(f"the policy declares {meta}, but the run was started with "
-                               f"{ {k: header['policy'][k] for k in meta} }")
+                               f"{ {k: header['policy'].get(k) for k in meta} }")
 
     bar = tqdm(total=len(jobs) + len(done), initial=len(done), desc=f"eval {ref.policy_id}", unit="ep",
                disable=not config.progress)

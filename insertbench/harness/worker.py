@@ -100,13 +100,14 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
     watch = SharedWatch(shared, config)
     try:
         from insertbench.harness.loading import load_factory
-        from insertbench.harness.protocol import check_policy, is_batched, is_privileged, obs_mode_for
+        from insertbench.harness.protocol import check_policy, crop_size_of, is_batched, is_privileged, obs_mode_for
 
         if config.import_dir is not None and config.import_dir not in sys.path:
             sys.path.insert(0, config.import_dir)
         watch.begin("load")
         policy = load_factory(config.policy_target)(config.checkpoint, **config.policy_kwargs)
         observations = check_policy(policy)
+        crop_size = crop_size_of(policy)
         watch.end()
     except Exception:
         conn.send(("load_error", traceback.format_exc()))
@@ -114,7 +115,9 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
     _torch_single_thread()
     privileged = is_privileged(policy)
     meta = {"observations": list(observations), "privileged": privileged, "obs_mode": obs_mode_for(observations),
-            "batched": is_batched(policy)}
+            "crop_size": crop_size, "batched": is_batched(policy)}
+    # The crop the policy declares (its image size), else the env's default.
+    env_kwargs = {"obs_mode": meta["obs_mode"]} | ({} if crop_size is None else {"crop_size": crop_size})
     conn.send(("ready", meta))
     try:
         import gymnasium as gym
@@ -133,7 +136,7 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
             watch.progress(Progress())  # no stale numbers if this episode dies before its first step
             task_envs = envs.setdefault(jobs[0].env_id, [])
             while len(task_envs) < len(jobs):
-                task_envs.append(gym.make(jobs[0].env_id, obs_mode=meta["obs_mode"], disable_env_checker=True))
+                task_envs.append(gym.make(jobs[0].env_id, **env_kwargs, disable_env_checker=True))
             if len(jobs) == 1:
                 conn.send(("done", run_episode(task_envs[0], policy, jobs[0], observations, privileged,
                                                max_steps=config.max_steps, watch=watch,

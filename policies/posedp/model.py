@@ -28,6 +28,12 @@ def make_encoder(config: PoseDPConfig) -> nn.Module:
     return MLPPoseEncoder(config.feature_dim, config.encoder_hidden_dim)
 
 
+def pose_of(obs) -> torch.Tensor:
+    """The (B, 9) pose of an observation batch: the tensor itself, or the first of a tuple
+    (a model with more inputs, ``condition``)."""
+    return obs[0] if isinstance(obs, (tuple, list)) else obs
+
+
 class PoseDiffusionModel(nn.Module):
     def __init__(self, config: PoseDPConfig):
         super().__init__()
@@ -43,8 +49,14 @@ class PoseDiffusionModel(nn.Module):
         noise = torch.randn(chunk.shape, generator=generator, dtype=chunk.dtype)
         k = torch.randint(0, self.config.num_train_timesteps, (B,), generator=generator)
         noisy = self.scheduler.add_noise(chunk, noise, k)
-        pred = self.unet(noisy, k, self.encoder(obs))
+        pred = self.unet(noisy, k, self.condition(obs))
         return nn.functional.mse_loss(pred, chunk)
+
+    def condition(self, obs) -> torch.Tensor:
+        """The U-Net's observation feature: here F_pose of the (B, 9) pose. The conditioning
+        hook: a model that sees more (RPDP's images, insertbench.policies.rpdp) overrides it,
+        and everything else (U-Net, diffusion, sampler) stays this class's."""
+        return self.encoder(obs)
 
     @torch.no_grad()
     def sample(self, obs: torch.Tensor, generator: torch.Generator | list[torch.Generator] | None = None,
@@ -52,7 +64,7 @@ class PoseDiffusionModel(nn.Module):
         """(B, 9) normalised observation -> (B, h, 9) normalised chunk. ``generator``: one for
         all the start noise, or a list of B, row b's noise from ``generator[b]`` (a row's noise
         then does not depend on the other rows)."""
-        return self.denoise_from(obs, self.start_noise(obs.shape[0], generator, obs.dtype), num_inference_steps)
+        return self.denoise_from(obs, self.start_noise(pose_of(obs).shape[0], generator, pose_of(obs).dtype), num_inference_steps)
 
     def start_noise(self, batch: int, generator: torch.Generator | list[torch.Generator] | None = None,
                     dtype: torch.dtype = torch.float32) -> torch.Tensor:
@@ -70,10 +82,10 @@ class PoseDiffusionModel(nn.Module):
         holds, insertbench.policies.posedp.onnx_sampler)."""
         n = num_inference_steps or self.config.num_inference_steps
         self.scheduler.set_timesteps(n)
-        steps, B = self.scheduler.timesteps, obs.shape[0]
+        steps, B = self.scheduler.timesteps, x.shape[0]
         # The FiLM of every block for every step at once (row i * B + b: step i, observation b):
         # they do not depend on the trajectory, and batched they cost one pass, not n.
-        films = self.unet.films(steps.repeat_interleave(B), self.encoder(obs).repeat(n, 1))
+        films = self.unet.films(steps.repeat_interleave(B), self.condition(obs).repeat(n, 1))
         for i, k in enumerate(steps):
             rows = slice(i * B, (i + 1) * B)
             step_films = [(None if scale is None else scale[rows], bias[rows]) for scale, bias in films]

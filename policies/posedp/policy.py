@@ -75,21 +75,30 @@ class PoseDiffusionPolicy:
         return self.executor.act_batch(observations)
 
     def _predict_slots(self, slots: list[int], observations: list[dict]) -> np.ndarray:
-        rel_poses = np.stack([np.asarray(obs["rel_pose"], dtype=float) for obs in observations])
-        return self.predict_rel_poses(rel_poses, [self.episode_generators[i] for i in slots])
+        return self.predict(observations, [self.episode_generators[i] for i in slots])
 
     def predict_chunk(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         """(h, 9) future relative poses (translation m + R6D) from ``obs["rel_pose"]``."""
-        return self.predict_rel_poses(np.asarray(obs["rel_pose"], dtype=float)[None])[0]
+        return self.predict([obs])[0]
 
     def predict_rel_poses(self, rel_poses: np.ndarray, generators: list[torch.Generator] | None = None) -> np.ndarray:
         """(B, 9) observed relative poses -> (B, h, 9) predicted chunks: the start noise of row
         b from ``generators[b]``, or all of it from ``self.generator``."""
-        x = torch.as_tensor(self.normalizer.normalize(rel_poses), dtype=torch.float32)
+        return self.predict([{"rel_pose": r} for r in np.asarray(rel_poses, dtype=float)], generators)
+
+    def predict(self, observations: list[dict], generators: list[torch.Generator] | None = None) -> np.ndarray:
+        """B observations -> (B, h, 9) predicted chunks (start noise as ``predict_rel_poses``)."""
+        x = self.model_input(observations)
         with torch.inference_mode():
-            noise = self.model.start_noise(x.shape[0], self.generator if generators is None else generators)
+            noise = self.model.start_noise(len(observations), self.generator if generators is None else generators)
             chunk = self._denoise(x, noise)
         return self.normalizer.unnormalize(chunk.double().numpy())
+
+    def model_input(self, observations: list[dict]):
+        """What the model conditions on (``PoseDiffusionModel.condition``): the normalised
+        (B, 9) relative poses. A policy that sees more overrides it (insertbench.policies.rpdp)."""
+        rel_poses = np.stack([np.asarray(obs["rel_pose"], dtype=float) for obs in observations])
+        return torch.as_tensor(self.normalizer.normalize(rel_poses), dtype=torch.float32)
 
 
 def checkpoint_env_id(doc: dict) -> str | None:
@@ -105,7 +114,14 @@ class PerTaskPolicy:
 
     def __init__(self, policies: dict[str, PoseDiffusionPolicy], source: str):
         self.policies, self.source = policies, source
-        self.observations = next(iter(policies.values())).observations  # all load with the same execution
+        first = next(iter(policies.values()))
+        self.observations = first.observations  # all load with the same execution
+        # What an image policy declares (insertbench.policies.rpdp), the same for every task's.
+        self.crop_size = getattr(first, "crop_size", None)
+        self.privileged = getattr(first, "privileged", False)
+        if any((getattr(p, "crop_size", None), getattr(p, "privileged", False)) != (self.crop_size, self.privileged)
+               for p in policies.values()):
+            raise ValueError(f"the checkpoints in {source} differ in crop size or privilege: one run needs one of each")
         self.active: PoseDiffusionPolicy | None = None
 
     def reset(self, task_info: TaskInfo) -> None:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -58,8 +58,20 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
     n = obs.shape[0]
 
     torch.manual_seed(train_config.seed)  # the initial weights
-    generator = torch.Generator().manual_seed(train_config.seed)  # batches and diffusion noise
     model = PoseDiffusionModel(config).train()
+    run = {"config": config.to_dict(), "train_config": train_config.to_dict(), "normalizer": normalizer.to_dict()}
+    losses, seconds = fit(model, n, lambda idx: (obs[idx], chunks[idx]), train_config, run, progress, desc,
+                          state_path, save_every)
+    return TrainResult(model.eval(), normalizer, losses, seconds, n)
+
+
+def fit(model: PoseDiffusionModel, n: int, batch: Callable[[torch.Tensor], tuple], train_config: TrainConfig,
+        run: dict, progress: bool = True, desc: str = "train", state_path: str | Path | None = None,
+        save_every: int = 200) -> tuple[np.ndarray, float]:
+    """The optimisation loop of any pose diffusion model: ``batch(idx)`` -> (obs, chunk) of
+    the ``n`` training pairs ``idx``; ``run`` identifies the training for the state file.
+    Leaves the EMA weights in ``model``; -> (losses per step, seconds)."""
+    generator = torch.Generator().manual_seed(train_config.seed)  # batches and diffusion noise
     optimizer = torch.optim.AdamW(model.parameters(), lr=train_config.lr, betas=(0.95, 0.999),
                                   weight_decay=train_config.weight_decay)
     lr_schedule = get_scheduler("cosine", optimizer, num_warmup_steps=train_config.effective_warmup_steps,
@@ -68,7 +80,6 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
                    power=train_config.ema_power)
 
     losses = np.empty(train_config.steps)
-    run = {"config": config.to_dict(), "train_config": train_config.to_dict(), "normalizer": normalizer.to_dict()}
     parts = {"model": model, "optimizer": optimizer, "lr_schedule": lr_schedule, "ema": ema}
     first, seconds_before = 0, 0.0
     if state_path is not None:
@@ -81,7 +92,7 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
                initial=first, total=train_config.steps)
     for step in bar:
         idx = torch.randint(0, n, (train_config.batch_size,), generator=generator)
-        loss = model.loss(obs[idx], chunks[idx], generator)
+        loss = model.loss(*batch(idx), generator)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
@@ -95,7 +106,7 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
                         seconds_before + time.perf_counter() - start)
     seconds = seconds_before + time.perf_counter() - start
     ema.copy_to(model.parameters())
-    return TrainResult(model.eval(), normalizer, losses, seconds, n)
+    return losses, seconds
 
 
 def _save_state(path: Path, run: dict, parts: dict, generator: torch.Generator, losses: np.ndarray,

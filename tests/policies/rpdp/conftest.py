@@ -24,3 +24,16 @@ def K_full():
     K = env.unwrapped.camera_intrinsics()
     env.close()
     return K
+
+
+@pytest.fixture(scope="session")
+def rgbd_dataset(rgbd_demo, tmp_path_factory):
+    """``rgbd_demo`` saved as a Minari dataset; its folder (what ``--dataset`` takes)."""
+    import minari
+
+    from insertbench.demos import Generated, save_dataset
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari-rgbd")))
+        ds_id = save_dataset(Generated(RGBD_CONFIG, [rgbd_demo])).id
+        return str(minari.storage.get_dataset_path(ds_id))

@@ -13,7 +13,7 @@ from insertbench.harness.protocol import obs_mode_for
 from insertbench.harness.seeds import episode_seeds
 
 
-def episode_gates(policy, env_id: str, split: str = "id", index: int = 0) -> dict:
+def episode_gates(policy, env_id: str, split: str = "id", index: int = 0, max_steps: int | None = None) -> dict:
     """-> {"time_s": start of each chunk, "gate": its mean gate, "success", "failure_class"}
     for episode ``index`` of ``split`` (the public seeds, as ``insertbench eval``)."""
     seeds = episode_seeds(split, index)
@@ -21,7 +21,7 @@ def episode_gates(policy, env_id: str, split: str = "id", index: int = 0) -> dic
                    disable_env_checker=True)
     try:
         record = run_episode(env, policy, EpisodeJob(env_id, split, index, seeds.env_seed, seeds.policy_seed),
-                             policy.observations, policy.privileged)
+                             policy.observations, policy.privileged, max_steps=max_steps)
         active = getattr(policy, "active", None) or policy  # a folder of checkpoints: the task's model
         gates = list(active.gates[0])
         if not gates:

@@ -74,23 +74,28 @@ class Recorder:
 
 
 class ImageChecker:
-    """Declares an RGBD crop and the goal image; returns NaN (a policy_error) unless it gets
-    exactly those keys, at the crop size, and the goal in task_info."""
+    """Declares an RGBD crop and the goal image (and with ``crop_size`` its size); returns NaN
+    (a policy_error) unless it gets exactly those keys, at the crop size (default 96), and the
+    goal in task_info."""
 
     observations = ("ee_pose", "rgb", "goal_rgb")
 
+    def __init__(self, crop_size=None):
+        self.crop_size = crop_size
+        self.shape = (crop_size or 96, crop_size or 96, 3)
+
     def reset(self, task_info) -> None:
         goal = task_info.goal.get("goal_rgb")
-        self.ok = (task_info.obs_mode == "pose+rgbd" and goal is not None and goal.shape == (96, 96, 3)
+        self.ok = (task_info.obs_mode == "pose+rgbd" and goal is not None and goal.shape == self.shape
                    and goal.std() > 1)
 
     def act(self, obs):
-        ok = self.ok and set(obs) == set(self.observations) and obs["rgb"].shape == (96, 96, 3)
+        ok = self.ok and set(obs) == set(self.observations) and obs["rgb"].shape == self.shape
         return obs["ee_pose"] if ok else np.full(9, np.nan)
 
 
-def image_checker(checkpoint=None) -> ImageChecker:
-    return ImageChecker()
+def image_checker(checkpoint=None, crop_size=None) -> ImageChecker:
+    return ImageChecker(crop_size)
 
 
 class BatchedJitter:

@@ -5,7 +5,7 @@ import pytest
 
 import insertbench  # noqa: F401
 from insertbench.env import OBS_MODES
-from insertbench.harness.protocol import check_policy, obs_mode_for
+from insertbench.harness.protocol import check_policy, crop_size_of, obs_mode_for
 from insertbench.harness.reference import BlindPushPolicy, ScriptedPolicy
 
 
@@ -21,6 +21,7 @@ def test_smallest_obs_mode_is_picked():
     assert obs_mode_for(()) == "pose"
     assert obs_mode_for(("rel_pose", "wrist_ft")) == "pose"
     assert obs_mode_for(("rel_pose", "goal_rgb")) == "pose+rgbd"
+    assert obs_mode_for(("rel_pose", "goal_crop_box")) == "pose+rgbd"
     assert obs_mode_for(("pointcloud",)) == "pose+pointcloud"
     assert obs_mode_for(("depth", "pointcloud")) == "all"
     with pytest.raises(ValueError, match="unknown observation keys"):
@@ -64,3 +65,17 @@ def test_policies_that_break_the_protocol_are_refused(policy, match):
 def test_reference_policies_declare_what_they_read():
     assert check_policy(ScriptedPolicy()) == () and ScriptedPolicy.privileged
     assert check_policy(BlindPushPolicy()) == ("ee_pose",) and not BlindPushPolicy.privileged
+
+
+def test_a_declared_crop_size_is_checked():
+    class Crops:
+        observations = ("rgb",)
+
+        def __init__(self, crop_size):
+            self.crop_size = crop_size
+
+    assert crop_size_of(Crops(128)) == 128 and crop_size_of(Crops(None)) is None
+    assert crop_size_of(ScriptedPolicy()) is None
+    for bad in (4, 96.0, True):
+        with pytest.raises(TypeError, match="crop_size"):
+            crop_size_of(Crops(bad))

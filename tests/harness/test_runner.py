@@ -58,9 +58,11 @@ def test_workers_run_torch_on_one_thread():
     assert e["failure_class"] == "timeout" and e["steps"] == 3, e  # NaN (policy_error) with more threads
 
 
-def test_a_policy_declaring_images_gets_its_crops_and_the_goal():
+@pytest.mark.parametrize("crop_size", [None, 32])
+def test_a_policy_declaring_images_gets_its_crops_and_the_goal(crop_size):
     try:
         doc = evaluate(EvalConfig(policy="harness_test_policies:image_checker", tasks=TASKS[1:2], splits=("id",),
+                                  policy_kwargs={"crop_size": crop_size},
                                   episodes=1, workers=1, max_steps=2, progress=False))
     except HarnessError as exc:
         if "GL" in str(exc) or "gl" in str(exc):
@@ -68,6 +70,7 @@ def test_a_policy_declaring_images_gets_its_crops_and_the_goal():
         raise
     (e,) = doc["episodes"]
     assert doc["policy"]["obs_mode"] == "pose+rgbd"
+    assert doc["policy"]["crop_size"] == crop_size  # the declared crop, recorded
     assert e["failure_class"] == "timeout" and e["steps"] == 2, e  # NaN (policy_error) if anything was missing
 
 

@@ -65,3 +65,15 @@ def test_cat_has_no_gate_and_the_same_chunks_for_the_same_seed():
     obs, _ = obs_env.reset(seed=5)
     obs_env.close()
     np.testing.assert_array_equal(a.predict_chunk(obs), b.predict_chunk(obs))
+
+
+def test_episode_gates_are_one_per_chunk_in_time_and_plot(tmp_path):
+    from insertbench.policies.rpdp.gates import episode_gates, gates_figure
+
+    series = episode_gates(policy_of(), ENV_ID, "id", 0, max_steps=9)
+    n = len(series["gate"])
+    assert n >= 1 and series["time_s"] == [i * 8 / 30 for i in range(n)]
+    gates_figure({"MetalPart-0.08mm": series, "again": series}).savefig(tmp_path / "g.png")
+    assert (tmp_path / "g.png").stat().st_size > 1000
+    with pytest.raises(ValueError, match="no gate"):
+        episode_gates(policy_of("cat"), ENV_ID, max_steps=2)

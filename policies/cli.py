@@ -83,14 +83,42 @@ def load_dataset_demos(dataset: str) -> tuple[list, str]:
     return demos, env_id
 
 
+def training_run(args, n_samples) -> tuple:
+    """(TrainConfig, checkpoint path, training-state path) of the command line; ``--epochs``
+    counts over ``n_samples()`` pairs. Without ``--resume`` an old state is removed (a fresh run)."""
+    from insertbench.policies.posedp.config import TrainConfig
+    from insertbench.policies.posedp.train import steps_for_epochs
+
+    steps = args.steps if args.epochs is None else steps_for_epochs(args.epochs, n_samples(), args.batch_size)
+    tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
+    out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
+    state = out.with_suffix(".train-state.pt")
+    if state.exists() and not args.resume:
+        state.unlink()
+    return tc, out, state
+
+
+def training_record(args, tc, result, env_id: str, n_demos: int, threads: int, **extra) -> dict:
+    """What a checkpoint's ``training`` records of the run (``extra``: a policy's own fields)."""
+    return {**tc.to_dict(), "policy": args.policy, "size": args.size, **extra, "dataset": args.dataset,
+            "env_id": env_id, "n_demos": n_demos, "n_samples": result.n_samples,
+            "epochs": tc.steps * tc.batch_size / result.n_samples, "seconds": round(result.seconds, 1),
+            "torch_threads": threads, "final_loss": float(result.losses[-min(100, tc.steps):].mean())}
+
+
+def report_training(args, training: dict, out: Path) -> None:
+    print(f"{args.policy} ({args.size}): {training['steps']} steps ({training['epochs']:.0f} epochs) in "
+          f"{training['seconds']:.0f} s, final loss {training['final_loss']:.5f} -> {out}", file=sys.stderr)
+
+
 def cmd_train(args) -> int:
     try:
         import torch
 
         from insertbench.policies.posedp.checkpoint import save_checkpoint
-        from insertbench.policies.posedp.config import PoseDPConfig, TrainConfig
+        from insertbench.policies.posedp.config import PoseDPConfig
         from insertbench.policies.posedp.data import training_pairs
-        from insertbench.policies.posedp.train import steps_for_epochs, train
+        from insertbench.policies.posedp.train import train
     except ImportError as e:
         raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
     if args.threads < 1:
@@ -100,27 +128,14 @@ def cmd_train(args) -> int:
           file=sys.stderr)
     demos, env_id = load_dataset_demos(args.dataset)
     config = PoseDPConfig.for_size(args.size, encoder=TRAINABLE[args.policy], n_action_steps=args.n_action_steps)
-    steps = args.steps
-    if args.epochs is not None:
-        n_samples = training_pairs(demos, config.horizon)[0].shape[0]
-        steps = steps_for_epochs(args.epochs, n_samples, args.batch_size)
-    tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
-    out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
-    state = out.with_suffix(".train-state.pt")
-    if state.exists() and not args.resume:
-        state.unlink()  # a fresh run
+    tc, out, state = training_run(args, lambda: training_pairs(demos, config.horizon)[0].shape[0])
     try:
         result = train(demos, config, tc, progress=not args.quiet, desc=f"train {args.policy} ({args.size})",
                        state_path=state)
     except ValueError as e:
         raise SystemExit(str(e)) from e
-    training = {**tc.to_dict(), "policy": args.policy, "size": args.size, "dataset": args.dataset,
-                "env_id": env_id,
-                "n_demos": len(demos), "n_samples": result.n_samples, "epochs": steps * tc.batch_size / result.n_samples,
-                "seconds": round(result.seconds, 1), "torch_threads": torch.get_num_threads(),
-                "final_loss": float(result.losses[-min(100, steps):].mean())}
+    training = training_record(args, tc, result, env_id, len(demos), torch.get_num_threads())
     save_checkpoint(out, result.model, result.normalizer, training)
     state.unlink(missing_ok=True)
-    print(f"{args.policy} ({args.size}): {steps} steps ({training['epochs']:.0f} epochs) in {result.seconds:.0f} s, "
-          f"final loss {training['final_loss']:.5f} -> {out}", file=sys.stderr)
+    report_training(args, training, out)
     return 0

@@ -83,9 +83,7 @@ def cmd_train(args) -> int:
     import gymnasium as gym
 
     import insertbench  # noqa: F401  (registers the ids)
-    from insertbench.policies.cli import default_checkpoint_path, load_dataset_demos
-    from insertbench.policies.posedp.config import TrainConfig
-    from insertbench.policies.posedp.train import steps_for_epochs
+    from insertbench.policies.cli import load_dataset_demos, report_training, training_record, training_run
     from insertbench.policies.rpdp.checkpoint import save_checkpoint
     from insertbench.policies.rpdp.config import RPDPConfig
     from insertbench.policies.rpdp.train import train
@@ -105,27 +103,16 @@ def cmd_train(args) -> int:
     env = gym.make(env_id, disable_env_checker=True)
     K_full = env.unwrapped.camera_intrinsics()  # the 640 x 480 image the crops are parts of
     env.close()
-    steps = args.steps
-    if args.epochs is not None:
-        steps = steps_for_epochs(args.epochs, sum(len(d.labels) for d in demos), args.batch_size)
-    tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
-    out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
-    state = out.with_suffix(".train-state.pt")
-    if state.exists() and not args.resume:
-        state.unlink()  # a fresh run
+    tc, out, state = training_run(args, lambda: sum(len(d.labels) for d in demos))
     try:
         result, goal = train(demos, config, tc, K_full, pretrained, progress=not args.quiet,
                              desc=f"train {args.policy} ({args.size})", state_path=state)
     except ValueError as e:
         raise SystemExit(str(e)) from e
-    training = {**tc.to_dict(), "policy": args.policy, "size": args.size, "crop_size": config.crop_size,
-                "dataset": args.dataset, "env_id": env_id, "pretrained": None if pretrained is None else str(pretrained),
-                "goal": "the seated last frame of demonstration 0", "n_demos": len(demos),
-                "n_samples": result.n_samples, "epochs": steps * tc.batch_size / result.n_samples,
-                "seconds": round(result.seconds, 1), "torch_threads": torch.get_num_threads(),
-                "final_loss": float(result.losses[-min(100, steps):].mean())}
+    training = training_record(args, tc, result, env_id, len(demos), torch.get_num_threads(),
+                               crop_size=config.crop_size, pretrained=None if pretrained is None else str(pretrained),
+                               goal="the seated last frame of demonstration 0")
     save_checkpoint(out, result.model, result.normalizer, K_full, goal, training)
     state.unlink(missing_ok=True)
-    print(f"{args.policy} ({args.size}): {steps} steps ({training['epochs']:.0f} epochs) in {result.seconds:.0f} s, "
-          f"final loss {training['final_loss']:.5f} -> {out}", file=sys.stderr)
+    report_training(args, training, out)
     return 0

@@ -17,6 +17,13 @@ ENCODERS = ("disentangled", "mlp")
 SIZES = {"paper": (256, 512), "cpu": (64, 128)}
 
 
+def check_fields(cls, d: dict) -> None:
+    """A stored config must name only fields of ``cls`` (a checkpoint of another version)."""
+    unknown = set(d) - {f.name for f in dataclasses.fields(cls)}
+    if unknown:
+        raise ValueError(f"unknown {cls.__name__} fields {sorted(unknown)}")
+
+
 @dataclass(frozen=True)
 class PoseDPConfig:
     encoder: str = "disentangled"  # PoseDP; "mlp" is the SPOT-style baseline
@@ -62,10 +69,7 @@ class PoseDPConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> "PoseDPConfig":
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = set(d) - known
-        if unknown:
-            raise ValueError(f"unknown PoseDPConfig fields {sorted(unknown)}")
+        check_fields(cls, d)
         return cls(**{**d, "down_dims": tuple(d.get("down_dims", SIZES["cpu"]))})
 
 

@@ -168,15 +168,24 @@ def load_policy(checkpoint: str | None, encoder: str, n_action_steps: int | None
     runs the sampler on torch or ONNX Runtime (``BACKENDS``); ``execution`` is ``"stream"``
     or ``"settle"`` (step-and-settle, insertbench.harness.executor)."""
     settle = settle_for(execution)
+    return load_file_or_folder(
+        checkpoint, lambda file: _load_one(file, encoder, n_action_steps, num_inference_steps, backend, settle),
+        "a pose diffusion policy", "posedp|spot")
+
+
+def load_file_or_folder(checkpoint: str | None, load_one, what: str, trained_by: str) -> PoseDiffusionPolicy | PerTaskPolicy:
+    """``load_one(path)`` of a checkpoint file, or of every ``*.safetensors`` in a folder, one
+    per task (each file's ``training.env_id``; two files for one task are refused). ``what``
+    and ``trained_by`` (``insertbench train`` policy names) word the error without one."""
     if checkpoint is None:
-        raise ValueError("a pose diffusion policy needs a trained checkpoint: pass --checkpoint FILE.safetensors "
-                         "or a folder of them (made by `insertbench train posedp|spot ...`)")
+        raise ValueError(f"{what} needs a trained checkpoint: pass --checkpoint FILE.safetensors "
+                         f"or a folder of them (made by `insertbench train {trained_by} ...`)")
     path = Path(checkpoint)
     if not path.is_dir():
-        return _load_one(path, encoder, n_action_steps, num_inference_steps, backend, settle)
+        return load_one(path)
     policies: dict[str, PoseDiffusionPolicy] = {}
     for file in sorted(path.glob("*.safetensors")):
-        policy = _load_one(file, encoder, n_action_steps, num_inference_steps, backend, settle)
+        policy = load_one(file)
         if policy.env_id is None:
             raise ValueError(f"{file} does not say which task it was trained on (training.env_id)")
         if policy.env_id in policies:

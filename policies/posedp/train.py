@@ -51,10 +51,7 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
     """``state_path``: where the training state goes every ``save_every`` steps; a run that
     finds one there continues it (it must have been started with the same config, training
     config and data)."""
-    obs_np, chunks_np = training_pairs(demos, config.horizon)
-    normalizer = PoseNormalizer.fit(np.concatenate([obs_np, chunks_np.reshape(-1, 9)]))
-    obs = torch.as_tensor(normalizer.normalize(obs_np), dtype=torch.float32)
-    chunks = torch.as_tensor(normalizer.normalize(chunks_np), dtype=torch.float32)
+    normalizer, obs, chunks = normalised_pairs(*training_pairs(demos, config.horizon))
     n = obs.shape[0]
 
     torch.manual_seed(train_config.seed)  # the initial weights
@@ -63,6 +60,13 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
     losses, seconds = fit(model, n, lambda idx: (obs[idx], chunks[idx]), train_config, run, progress, desc,
                           state_path, save_every)
     return TrainResult(model.eval(), normalizer, losses, seconds, n)
+
+
+def normalised_pairs(obs: np.ndarray, chunks: np.ndarray) -> tuple[PoseNormalizer, torch.Tensor, torch.Tensor]:
+    """The normaliser fitted to every pose of the pairs, and the pairs normalised (float32)."""
+    normalizer = PoseNormalizer.fit(np.concatenate([obs, chunks.reshape(-1, 9)]))
+    return (normalizer, torch.as_tensor(normalizer.normalize(obs), dtype=torch.float32),
+            torch.as_tensor(normalizer.normalize(chunks), dtype=torch.float32))
 
 
 def fit(model: PoseDiffusionModel, n: int, batch: Callable[[torch.Tensor], tuple], train_config: TrainConfig,

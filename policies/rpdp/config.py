@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-from insertbench.policies.posedp.config import PoseDPConfig
+from insertbench.policies.posedp.config import PoseDPConfig, check_fields
 
 FUSIONS = ("prgf", "cat")  # RPDP (pose-guided residual gated fusion), RPDP w/ Cat
 GOALS = ("demo", "env")  # the goal crop: a demonstration's seated last frame; the env's true render (privileged)
@@ -79,10 +79,7 @@ class RPDPConfig:
 
     @classmethod
     def from_dict(cls, d: dict) -> "RPDPConfig":
-        known = {f.name for f in dataclasses.fields(cls)}
-        unknown = set(d) - known
-        if unknown:
-            raise ValueError(f"unknown RPDPConfig fields {sorted(unknown)}")
+        check_fields(cls, d)
         d = dict(d)
         d["pose"] = PoseDPConfig.from_dict(d.get("pose", {}))
         if "stem_dims" in d:

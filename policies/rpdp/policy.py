@@ -12,12 +12,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from insertbench.harness.executor import SettleConfig, settle_for
 from insertbench.harness.protocol import TaskInfo
 from insertbench.policies.posedp.normalizer import PoseNormalizer
-from insertbench.policies.posedp.policy import PerTaskPolicy, PoseDiffusionPolicy, checkpoint_env_id
+from insertbench.policies.posedp.policy import (PerTaskPolicy, PoseDiffusionPolicy, checkpoint_env_id,
+                                                load_file_or_folder)
 from insertbench.policies.rpdp.checkpoint import load_checkpoint
 from insertbench.policies.rpdp.config import GOALS
 from insertbench.policies.rpdp.model import RPDPModel
@@ -83,21 +83,9 @@ def load_policy(checkpoint: str | None, fusion: str, goal: str = "demo", n_actio
                 num_inference_steps: int | None = None, execution: str = "stream") -> RPDPPolicy | PerTaskPolicy:
     """A checkpoint of ``insertbench train rpdp|rpdp-cat``, or a folder of them (one per task)."""
     settle = settle_for(execution)
-    if checkpoint is None:
-        raise ValueError("RPDP needs a trained checkpoint: pass --checkpoint FILE.safetensors or a folder of them "
-                         "(made by `insertbench train rpdp|rpdp-cat ...`)")
-    path = Path(checkpoint)
-    if not path.is_dir():
-        return _load_one(path, fusion, goal, n_action_steps, num_inference_steps, settle)
-    policies = {}
-    for file in sorted(path.glob("*.safetensors")):
-        policy = _load_one(file, fusion, goal, n_action_steps, num_inference_steps, settle)
-        if policy.env_id is None or policy.env_id in policies:
-            raise ValueError(f"{file}: no training.env_id, or a second checkpoint for {policy.env_id} in {path}")
-        policies[policy.env_id] = policy
-    if not policies:
-        raise FileNotFoundError(f"no .safetensors checkpoints in {path}")
-    return PerTaskPolicy(policies, str(path))
+    return load_file_or_folder(
+        checkpoint, lambda file: _load_one(file, fusion, goal, n_action_steps, num_inference_steps, settle),
+        "RPDP", "rpdp|rpdp-cat")
 
 
 def make_policy(checkpoint: str | None = None, goal: str = "demo", n_action_steps: int | None = None,

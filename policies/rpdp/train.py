@@ -15,8 +15,7 @@ import numpy as np
 import torch
 
 from insertbench.policies.posedp.config import TrainConfig
-from insertbench.policies.posedp.normalizer import PoseNormalizer
-from insertbench.policies.posedp.train import TrainResult, fit
+from insertbench.policies.posedp.train import TrainResult, fit, normalised_pairs
 from insertbench.policies.rpdp.config import RPDPConfig
 from insertbench.policies.rpdp.data import demo_frame, training_samples
 from insertbench.policies.rpdp.model import RPDPModel
@@ -29,9 +28,7 @@ def train(demos: Sequence, config: RPDPConfig, train_config: TrainConfig, K_full
           state_path: str | Path | None = None, save_every: int = 200) -> tuple[TrainResult, Frame]:
     """-> (the result, as PoseDP's, with an ``RPDPModel``; the goal frame to store)."""
     obs_np, chunks_np, images = training_samples(demos, config.pose.horizon, K_full, config.crop_size)
-    normalizer = PoseNormalizer.fit(np.concatenate([obs_np, chunks_np.reshape(-1, 9)]))
-    obs = torch.as_tensor(normalizer.normalize(obs_np), dtype=torch.float32)
-    chunks = torch.as_tensor(normalizer.normalize(chunks_np), dtype=torch.float32)
+    normalizer, obs, chunks = normalised_pairs(obs_np, chunks_np)
     n = obs.shape[0]
 
     torch.manual_seed(train_config.seed)  # the initial weights

@@ -2,7 +2,8 @@
 predicted chunk at batch 1 (10 DDIM steps, normalisation included: what ``act`` pays when
 it predicts; for RPDP also turning the crop into the encoder's input), and optionally per
 training step, for PoseDP, the SPOT-style baseline, RPDP and RPDP w/ Cat at both sizes, on 1
-and 2 torch threads, and RPDP's ratio to PoseDP measured in the same run. Targets: PoseDP
+and 2 torch threads, and RPDP's ratio to PoseDP measured in the same run (the policies of a row are timed in turn, call by call, so that
+all see the same machine). Targets: PoseDP
 ``cpu`` <= 25 ms per chunk; RPDP ``cpu`` <= 2 x PoseDP ``cpu`` (the paper's 140 / 70 ms).
 
 With ``--onnx``, PoseDP's sampler on torch against ONNX Runtime (CPU execution provider,
@@ -68,15 +69,18 @@ def build(name: str, size: str, normalizer: PoseNormalizer):
     return PoseDiffusionPolicy(model, normalizer), model, synthetic_obs(8), lambda batch: torch.randn(batch, 9)
 
 
-def ms_per_chunk(policy: PoseDiffusionPolicy, repeats: int, obs: dict) -> float:
-    for _ in range(3):
-        policy.predict_chunk(obs)
-    times = []
+def ms_per_chunk(built: dict, repeats: int) -> dict:
+    """Median ms per chunk of each policy, timed in turn call by call (all see the same machine)."""
+    for policy, _, obs, _ in built.values():
+        for _ in range(2):
+            policy.predict_chunk(obs)
+    times = {name: [] for name in built}
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        policy.predict_chunk(obs)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times) * 1e3
+        for name, (policy, _, obs, _) in built.items():
+            t0 = time.perf_counter()
+            policy.predict_chunk(obs)
+            times[name].append(time.perf_counter() - t0)
+    return {name: statistics.median(t) * 1e3 for name, t in times.items()}
 
 
 def onnx_against_torch(sizes: list[str], batches: list[int], threads: list[int], repeats: int) -> None:
@@ -112,21 +116,26 @@ def onnx_against_torch(sizes: list[str], batches: list[int], threads: list[int],
                       f"{o_ms / batch:10.1f} {t_ms / o_ms:7.2f}x {diff:10.1e}  ({export_s:.0f})", flush=True)
 
 
-def ms_per_train_step(model: PoseDiffusionModel, batch: int, steps: int, train_obs) -> float:
-    model.train()
-    opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
-    obs, chunk = train_obs(batch), torch.randn(batch, model.config.horizon, 9).clamp(-1, 1)
-    times = []
-    for i in range(steps + 2):
-        t0 = time.perf_counter()
-        loss = model.loss(obs, chunk)
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-        if i >= 2:
-            times.append(time.perf_counter() - t0)
-    model.eval()
-    return statistics.median(times) * 1e3
+def ms_per_train_step(built: dict, batch: int, steps: int) -> dict:
+    """Median ms per training step of each policy, timed in turn step by step."""
+    runs = {}
+    for name, (_, model, _, train_obs) in built.items():
+        model.train()
+        runs[name] = (model, torch.optim.AdamW(model.parameters(), lr=1e-4), train_obs(batch),
+                      torch.randn(batch, model.config.horizon, 9).clamp(-1, 1))
+    times = {name: [] for name in built}
+    for i in range(steps + 1):
+        for name, (model, opt, obs, chunk) in runs.items():
+            t0 = time.perf_counter()
+            loss = model.loss(obs, chunk)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            if i >= 1:
+                times[name].append(time.perf_counter() - t0)
+    for model, *_ in runs.values():
+        model.eval()
+    return {name: statistics.median(t) * 1e3 for name, t in times.items()}
 
 
 def main() -> None:
@@ -147,22 +156,30 @@ def main() -> None:
     normalizer = PoseNormalizer((-0.01, -0.01, -0.015), (0.01, 0.01, 0.06))
     print(f"{'policy':8s} {'size':6s} {'params M':>8s} {'threads':>7s} {'ms/chunk':>9s}"
           + (f" {'ms/train step (b' + str(args.train_batch) + ')':>22s}" if args.train_steps else ""))
-    ms = {}
-    for name in args.policies.split(","):
-        for size in (args.sizes or "cpu,paper").split(","):
+    ms, ms_train = {}, {}
+    for size in (args.sizes or "cpu,paper").split(","):
+        built = {}
+        for name in args.policies.split(","):
             torch.manual_seed(0)
-            policy, model, obs, train_obs = build(name, size, normalizer)
-            n_params = sum(p.numel() for p in model.parameters()) / 1e6
-            for threads in (int(t) for t in args.threads.split(",")):
-                torch.set_num_threads(threads)
-                ms[name, size, threads] = ms_per_chunk(policy, args.repeats, obs)
-                row = f"{name:8s} {size:6s} {n_params:8.2f} {threads:7d} {ms[name, size, threads]:9.1f}"
-                if args.train_steps:
-                    row += f" {ms_per_train_step(model, args.train_batch, args.train_steps, train_obs):22.0f}"
+            built[name] = build(name, size, normalizer)
+        for threads in (int(t) for t in args.threads.split(",")):
+            torch.set_num_threads(threads)
+            chunk = ms_per_chunk(built, args.repeats)
+            train = ms_per_train_step(built, args.train_batch, args.train_steps) if args.train_steps else {}
+            for name, (_, model, _, _) in built.items():
+                ms[name, size, threads] = chunk[name]
+                n_params = sum(p.numel() for p in model.parameters()) / 1e6
+                row = f"{name:8s} {size:6s} {n_params:8.2f} {threads:7d} {chunk[name]:9.1f}"
+                if train:
+                    ms_train[name, size, threads] = train[name]
+                    row += f" {train[name]:22.0f}"
                 print(row, flush=True)
     for (name, size, threads), value in ms.items():
         if name.startswith("rpdp") and ("posedp", size, threads) in ms:
-            print(f"{name} / posedp, {size}, {threads} thread(s): {value / ms['posedp', size, threads]:.2f}x")
+            line = f"{name} / posedp, {size}, {threads} thread(s): chunk {value / ms['posedp', size, threads]:.2f}x"
+            if (name, size, threads) in ms_train:
+                line += f", training step {ms_train[name, size, threads] / ms_train['posedp', size, threads]:.2f}x"
+            print(line)
 
 
 if __name__ == "__main__":

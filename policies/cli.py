@@ -8,12 +8,12 @@ Torch is imported only when a training runs, so ``insertbench`` works without th
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 
 from insertbench.baselines.rl import cli as rl_cli
 from insertbench.policies import rpdp_cli
+from insertbench.policies.training_runs import load_dataset_demos, report_training, training_record, training_run
 
 # The policy name on the command line -> the pose encoder it trains
 # (insertbench.baselines.spot.ENCODER for spot; written out here so that registering the
@@ -35,6 +35,7 @@ def add_parsers(subparsers) -> None:
         rpdp_cli.add_train_arguments(p)
     rl_cli.add_parsers(trainers)  # sac, ppo: insertbench.baselines.rl
     rpdp_cli.add_pretrain_parser(subparsers)  # pretrain rgbd-encoder
+    rpdp_cli.add_plot_parser(subparsers)  # plot gates
 
 
 def _add_imitation_parser(trainers, policy: str, help: str, func=None) -> argparse.ArgumentParser:
@@ -60,55 +61,6 @@ def _add_imitation_parser(trainers, policy: str, help: str, func=None) -> argpar
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=func or cmd_train)
     return p
-
-
-def default_checkpoint_path(policy: str, dataset: str, size: str, seed: int) -> Path:
-    slug = re.sub(r"[^A-Za-z0-9.]+", "_", dataset).strip("_")
-    return Path("checkpoints") / f"{policy}_{slug}_{size}_s{seed}.safetensors"
-
-
-def load_dataset_demos(dataset: str) -> tuple[list, str]:
-    """(the demonstrations, the task they were recorded on)."""
-    try:
-        from insertbench.demos import load_demos, load_metadata
-
-        demos = load_demos(dataset)
-        env_id = load_metadata(dataset)["generator"]["env_id"]
-    except ImportError as e:
-        raise SystemExit(f"reading demo datasets needs the demos extra ({e}): pip install 'insertbench[demos]'") from e
-    except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(str(e)) from e
-    if not demos:
-        raise SystemExit(f"dataset {dataset!r} holds no demonstrations")
-    return demos, env_id
-
-
-def training_run(args, n_samples) -> tuple:
-    """(TrainConfig, checkpoint path, training-state path) of the command line; ``--epochs``
-    counts over ``n_samples()`` pairs. Without ``--resume`` an old state is removed (a fresh run)."""
-    from insertbench.policies.posedp.config import TrainConfig
-    from insertbench.policies.posedp.train import steps_for_epochs
-
-    steps = args.steps if args.epochs is None else steps_for_epochs(args.epochs, n_samples(), args.batch_size)
-    tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
-    out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
-    state = out.with_suffix(".train-state.pt")
-    if state.exists() and not args.resume:
-        state.unlink()
-    return tc, out, state
-
-
-def training_record(args, tc, result, env_id: str, n_demos: int, threads: int, **extra) -> dict:
-    """What a checkpoint's ``training`` records of the run (``extra``: a policy's own fields)."""
-    return {**tc.to_dict(), "policy": args.policy, "size": args.size, **extra, "dataset": args.dataset,
-            "env_id": env_id, "n_demos": n_demos, "n_samples": result.n_samples,
-            "epochs": tc.steps * tc.batch_size / result.n_samples, "seconds": round(result.seconds, 1),
-            "torch_threads": threads, "final_loss": float(result.losses[-min(100, tc.steps):].mean())}
-
-
-def report_training(args, training: dict, out: Path) -> None:
-    print(f"{args.policy} ({args.size}): {training['steps']} steps ({training['epochs']:.0f} epochs) in "
-          f"{training['seconds']:.0f} s, final loss {training['final_loss']:.5f} -> {out}", file=sys.stderr)
 
 
 def cmd_train(args) -> int:

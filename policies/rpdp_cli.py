@@ -45,6 +45,41 @@ def add_pretrain_parser(subparsers) -> None:
     p.set_defaults(func=cmd_pretrain)
 
 
+def add_plot_parser(subparsers) -> None:
+    """``insertbench plot gates``, beside ``plot demos`` (insertbench.demos.cli)."""
+    from insertbench.tasks import SPLITS
+
+    g = subparsers.choices["plot"].subcommands.add_parser(
+        "gates", help="RPDP's mean PRGF gate per chunk over one episode per task (the paper's Fig. 9)")
+    g.add_argument("--checkpoint", required=True, help="an RPDP checkpoint folder (one per task) or file")
+    g.add_argument("--tasks", default="USBC-v1,MetalPart-0.03mm-v1", help="comma-separated ids")
+    g.add_argument("--split", default="id", choices=SPLITS)
+    g.add_argument("--index", type=int, default=0, help="episode index in the split's public seeds")
+    g.add_argument("--out", default="figures/gates.png", help="output PNG (and its numbers as .json beside it)")
+    g.set_defaults(func=cmd_plot_gates)
+
+
+def cmd_plot_gates(args) -> int:
+    import json
+
+    from insertbench.tasks import resolve_tasks
+
+    try:
+        from insertbench.policies.rpdp import make_policy
+        from insertbench.policies.rpdp.gates import episode_gates, gates_figure
+    except ImportError as e:
+        raise SystemExit(f"plotting RPDP's gates needs the policy and plot extras ({e})") from None
+    policy = make_policy(args.checkpoint)
+    series = {task.removeprefix("InsertBench/"): episode_gates(policy, task, args.split, args.index)
+              for task in resolve_tasks(args.tasks)}
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    gates_figure(series).savefig(out, dpi=150)
+    out.with_suffix(".json").write_text(json.dumps(series, indent=1) + "\n")
+    print(f"gates of {', '.join(series)} -> {out}")
+    return 0
+
+
 def _torch(threads: int):
     try:
         import torch
@@ -83,7 +118,7 @@ def cmd_train(args) -> int:
     import gymnasium as gym
 
     import insertbench  # noqa: F401  (registers the ids)
-    from insertbench.policies.cli import load_dataset_demos, report_training, training_record, training_run
+    from insertbench.policies.training_runs import load_dataset_demos, report_training, training_record, training_run
     from insertbench.policies.rpdp.checkpoint import save_checkpoint
     from insertbench.policies.rpdp.config import RPDPConfig
     from insertbench.policies.rpdp.train import train

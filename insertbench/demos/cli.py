@@ -43,6 +43,7 @@ def add_parsers(sub) -> None:
 
     plot = sub.add_parser("plot", help="figures of recorded data")
     what = plot.add_subparsers(dest="what", required=True)
+    plot.subcommands = what  # where other packages add their figures (``plot gates``: insertbench.policies)
     p = what.add_parser("demos", help="trajectory and post-insertion figures (PNG), videos (mp4) of a dataset")
     p.add_argument("dataset", help="dataset id (under MINARI_DATASETS_PATH), folder or HDF5 file")
     p.add_argument("--out", default="figures", help="output folder")
@@ -52,14 +53,6 @@ def add_parsers(sub) -> None:
     p.add_argument("--video-every", type=int, default=1, help="render every k-th state (video at 30/k fps)")
     p.add_argument("--shadows", action="store_true", help="render shadows (several times slower on a software GL)")
     p.set_defaults(func=cmd_plot_demos)
-
-    g = what.add_parser("gates", help="RPDP's mean PRGF gate per chunk over one episode per task (the paper's Fig. 9)")
-    g.add_argument("--checkpoint", required=True, help="an RPDP checkpoint folder (one per task) or file")
-    g.add_argument("--tasks", default="USBC-v1,MetalPart-0.03mm-v1", help="comma-separated ids")
-    g.add_argument("--split", default="id", choices=SPLITS)
-    g.add_argument("--index", type=int, default=0, help="episode index in the split's public seeds")
-    g.add_argument("--out", default="figures/gates.png", help="output PNG (and its numbers as .json beside it)")
-    g.set_defaults(func=cmd_plot_gates)
 
 
 def cmd_demos(args) -> int:
@@ -100,27 +93,6 @@ def cmd_demos(args) -> int:
         print(f"{ds.id}: {len(gen.demos)} episodes, {ds.total_steps} steps, {size_mb:.1f} MB at "
               f"{ds.storage.data_path}; {len(gen.attempts)} attempts, failed: {fails}; "
               f"{wall / len(gen.attempts):.2f} s per attempt")
-    return 0
-
-
-def cmd_plot_gates(args) -> int:
-    import json
-
-    from insertbench.tasks import resolve_tasks
-
-    try:
-        from insertbench.policies.rpdp import make_policy
-        from insertbench.policies.rpdp.gates import episode_gates, gates_figure
-    except ImportError as e:
-        raise SystemExit(f"plotting RPDP's gates needs the policy and plot extras ({e})") from None
-    policy = make_policy(args.checkpoint)
-    series = {task.removeprefix("InsertBench/"): episode_gates(policy, task, args.split, args.index)
-              for task in resolve_tasks(args.tasks)}
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    gates_figure(series).savefig(out, dpi=150)
-    out.with_suffix(".json").write_text(json.dumps(series, indent=1) + "\n")
-    print(f"gates of {', '.join(series)} -> {out}")
     return 0
 
 

@@ -55,15 +55,17 @@ def gaussian_kernel(sigma: float) -> np.ndarray:
 
 def blur(image: np.ndarray, sigma: float) -> np.ndarray:
     """Separable Gaussian blur of an (H, W, C) float image, edges replicated."""
-    k = gaussian_kernel(sigma)
+    k = gaussian_kernel(sigma).astype(image.dtype)
     r = len(k) // 2
-    out = image
-    for axis in (0, 1):
-        pad = [(0, 0)] * image.ndim
-        pad[axis] = (r, r)
-        padded = np.pad(out, pad, mode="edge")
-        n = out.shape[axis]
-        out = sum(w * np.take(padded, np.arange(i, i + n), axis=axis) for i, w in enumerate(k))
+    H, W = image.shape[:2]
+    rows = np.pad(image, ((r, r), (0, 0), (0, 0)), mode="edge")
+    out = k[0] * rows[:H]
+    for i in range(1, len(k)):
+        out += k[i] * rows[i:i + H]
+    cols = np.pad(out, ((0, 0), (r, r), (0, 0)), mode="edge")
+    out = k[0] * cols[:, :W]
+    for i in range(1, len(k)):
+        out += k[i] * cols[:, i:i + W]
     return out
 
 
@@ -79,9 +81,9 @@ def apply_image_noise(rgb: np.ndarray, rng: np.random.Generator, config: ImageNo
         raise ValueError(f"pixel_scale must be positive, got {pixel_scale!r}")
     if config.is_off:
         return rgb.copy()
-    out = rgb.astype(np.float64)
+    out = rgb.astype(np.float32)
     if config.blur_sigma_px > 0:
         out = blur(out, config.blur_sigma_px * pixel_scale)
     if config.colour_sigma > 0:
-        out = out + rng.normal(0.0, config.colour_sigma, out.shape)
+        out += np.float32(config.colour_sigma) * rng.standard_normal(out.shape, dtype=np.float32)
     return np.clip(np.rint(out), 0, 255).astype(np.uint8)

@@ -23,6 +23,9 @@ def test_dataset_id_rule():
     assert dataset_id("InsertBench/Plug-v1", "pose", pose_noise="foundationpose") == "insertbench/plug/scripted-v1"
     assert (dataset_id("InsertBench/USBC-v1", "all", pose_noise="heavy", split="id", n=50)
             == "insertbench/usbc/scripted-all-noise-heavy-id-n50-v1")
+    assert dataset_id("InsertBench/USBC-v1", "pose+rgbd", crop_size=320) == "insertbench/usbc/scripted-rgbd-crop320-v1"
+    assert dataset_id("InsertBench/USBC-v1", "pose", crop_size=320) == "insertbench/usbc/scripted-v1"  # no crops
+    parse_dataset_id(dataset_id("InsertBench/USBC-v1", "pose+rgbd", crop_size=320))
     ids = {dataset_id(e, m) for e in registered_ids() for m in ("pose", "pose+rgbd", "pose+pointcloud", "all")}
     assert len(ids) == 24  # distinct for every task and obs mode
     for i in ids:

@@ -1,4 +1,4 @@
-"""``insertbench train posedp|spot|sac|ppo``: the subcommand, found by insertbench/cli.py through the
+"""``insertbench train posedp|spot|rpdp|rpdp-cat|sac|ppo`` and ``insertbench pretrain rgbd-encoder``: the subcommands, found by insertbench/cli.py through the
 ``insertbench.commands`` entry point (pyproject.toml).
 
 Torch is imported only when a training runs, so ``insertbench`` works without the
@@ -8,29 +8,38 @@ Torch is imported only when a training runs, so ``insertbench`` works without th
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 
 from insertbench.baselines.rl import cli as rl_cli
+from insertbench.policies import rpdp_cli
+from insertbench.policies.training_runs import load_dataset_demos, report_training, training_record, training_run
 
 # The policy name on the command line -> the pose encoder it trains
 # (insertbench.baselines.spot.ENCODER for spot; written out here so that registering the
 # command imports no torch).
 TRAINABLE = {"posedp": "disentangled", "spot": "mlp"}
+# RPDP's names -> their fusion (insertbench.policies.rpdp.config.FUSIONS).
+RPDP_FUSIONS = {"rpdp": "prgf", "rpdp-cat": "cat"}
 
 
 def add_parsers(subparsers) -> None:
-    train = subparsers.add_parser("train", help="train PoseDP or the SPOT-style baseline on a demo dataset, "
+    train = subparsers.add_parser("train", help="train PoseDP, the SPOT-style baseline or RPDP on a demo dataset, "
                                                 "or SAC or PPO on a task")
-    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,sac,ppo}")
+    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,rpdp,rpdp-cat,sac,ppo}")
     for policy in sorted(TRAINABLE):
-        _add_imitation_parser(trainers, policy)
+        _add_imitation_parser(trainers, policy, f"{policy} ({TRAINABLE[policy]} pose encoder) on a demo dataset")
+    for policy, fusion in RPDP_FUSIONS.items():
+        p = _add_imitation_parser(trainers, policy, f"{policy} ({fusion} fusion of pose and RGBD) on a pose+rgbd "
+                                                    "demo dataset", func=rpdp_cli.cmd_train)
+        rpdp_cli.add_train_arguments(p)
     rl_cli.add_parsers(trainers)  # sac, ppo: insertbench.baselines.rl
+    rpdp_cli.add_pretrain_parser(subparsers)  # pretrain rgbd-encoder
+    rpdp_cli.add_plot_parser(subparsers)  # plot gates
 
 
-def _add_imitation_parser(trainers, policy: str) -> None:
-    p = trainers.add_parser(policy, help=f"{policy} ({TRAINABLE[policy]} pose encoder) on a demo dataset",
+def _add_imitation_parser(trainers, policy: str, help: str, func=None) -> argparse.ArgumentParser:
+    p = trainers.add_parser(policy, help=help,
                             description="Train a pose diffusion policy; writes FILE.safetensors and FILE.json.",
                             formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--dataset", required=True,
@@ -38,7 +47,7 @@ def _add_imitation_parser(trainers, policy: str) -> None:
     p.add_argument("--steps", type=int, default=3000, help="optimiser steps")
     p.add_argument("--epochs", type=float, default=None,
                    help="train this many epochs instead of --steps (the paper: 2000, about 10 h on a CPU)")
-    p.add_argument("--size", choices=("cpu", "paper"), default="cpu", help="U-Net size (docs/policies.md)")
+    p.add_argument("--size", choices=("cpu", "paper"), default="cpu", help="model size (docs/policies.md)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--batch-size", type=int, default=80)
     p.add_argument("--lr", type=float, default=3e-4)
@@ -50,28 +59,8 @@ def _add_imitation_parser(trainers, policy: str) -> None:
     p.add_argument("--resume", action="store_true",
                    help="continue the killed run whose state (OUT.train-state.pt, written every 200 steps) is there")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.set_defaults(func=cmd_train)
-
-
-def default_checkpoint_path(policy: str, dataset: str, size: str, seed: int) -> Path:
-    slug = re.sub(r"[^A-Za-z0-9.]+", "_", dataset).strip("_")
-    return Path("checkpoints") / f"{policy}_{slug}_{size}_s{seed}.safetensors"
-
-
-def load_dataset_demos(dataset: str) -> tuple[list, str]:
-    """(the demonstrations, the task they were recorded on)."""
-    try:
-        from insertbench.demos import load_demos, load_metadata
-
-        demos = load_demos(dataset)
-        env_id = load_metadata(dataset)["generator"]["env_id"]
-    except ImportError as e:
-        raise SystemExit(f"reading demo datasets needs the demos extra ({e}): pip install 'insertbench[demos]'") from e
-    except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(str(e)) from e
-    if not demos:
-        raise SystemExit(f"dataset {dataset!r} holds no demonstrations")
-    return demos, env_id
+    p.set_defaults(func=func or cmd_train)
+    return p
 
 
 def cmd_train(args) -> int:
@@ -79,9 +68,9 @@ def cmd_train(args) -> int:
         import torch
 
         from insertbench.policies.posedp.checkpoint import save_checkpoint
-        from insertbench.policies.posedp.config import PoseDPConfig, TrainConfig
+        from insertbench.policies.posedp.config import PoseDPConfig
         from insertbench.policies.posedp.data import training_pairs
-        from insertbench.policies.posedp.train import steps_for_epochs, train
+        from insertbench.policies.posedp.train import train
     except ImportError as e:
         raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
     if args.threads < 1:
@@ -91,27 +80,14 @@ def cmd_train(args) -> int:
           file=sys.stderr)
     demos, env_id = load_dataset_demos(args.dataset)
     config = PoseDPConfig.for_size(args.size, encoder=TRAINABLE[args.policy], n_action_steps=args.n_action_steps)
-    steps = args.steps
-    if args.epochs is not None:
-        n_samples = training_pairs(demos, config.horizon)[0].shape[0]
-        steps = steps_for_epochs(args.epochs, n_samples, args.batch_size)
-    tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
-    out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
-    state = out.with_suffix(".train-state.pt")
-    if state.exists() and not args.resume:
-        state.unlink()  # a fresh run
+    tc, out, state = training_run(args, lambda: training_pairs(demos, config.horizon)[0].shape[0])
     try:
         result = train(demos, config, tc, progress=not args.quiet, desc=f"train {args.policy} ({args.size})",
                        state_path=state)
     except ValueError as e:
         raise SystemExit(str(e)) from e
-    training = {**tc.to_dict(), "policy": args.policy, "size": args.size, "dataset": args.dataset,
-                "env_id": env_id,
-                "n_demos": len(demos), "n_samples": result.n_samples, "epochs": steps * tc.batch_size / result.n_samples,
-                "seconds": round(result.seconds, 1), "torch_threads": torch.get_num_threads(),
-                "final_loss": float(result.losses[-min(100, steps):].mean())}
+    training = training_record(args, tc, result, env_id, len(demos), torch.get_num_threads())
     save_checkpoint(out, result.model, result.normalizer, training)
     state.unlink(missing_ok=True)
-    print(f"{args.policy} ({args.size}): {steps} steps ({training['epochs']:.0f} epochs) in {result.seconds:.0f} s, "
-          f"final loss {training['final_loss']:.5f} -> {out}", file=sys.stderr)
+    report_training(args, training, out)
     return 0

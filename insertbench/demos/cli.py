@@ -18,7 +18,7 @@ from pathlib import Path
 def add_parsers(sub) -> None:
     """Register ``demos`` and ``plot`` on the ``insertbench`` command's subparsers."""
     from insertbench.demos.demo import DEFAULT_HORIZON
-    from insertbench.demos.generate import DEFAULT_N
+    from insertbench.demos.generate import DEFAULT_CROP_SIZE, DEFAULT_N
     from insertbench.env import OBS_MODES
     from insertbench.tasks import SPLITS
 
@@ -26,6 +26,8 @@ def add_parsers(sub) -> None:
     d.add_argument("--task", required=True, help="'all', or comma-separated ids, full or without 'InsertBench/'")
     d.add_argument("--n", type=int, default=DEFAULT_N, help="successful demonstrations per task")
     d.add_argument("--obs", default="pose", choices=OBS_MODES, help="observation mode recorded")
+    d.add_argument("--crop-size", type=int, default=DEFAULT_CROP_SIZE,
+                   help="side of the RGBD crops in px (image modes; RPDP cpu 96, paper 320)")
     d.add_argument("--seed", type=int, default=0, help="seed of the first attempt (attempt k: seed + k)")
     d.add_argument("--split", default="train", choices=SPLITS, help="placement split (the paper's: train)")
     d.add_argument("--noise", default=None, help="pose-noise profile (default: the id's, foundationpose)")
@@ -44,6 +46,7 @@ def add_parsers(sub) -> None:
 
     plot = sub.add_parser("plot", help="figures of recorded data")
     what = plot.add_subparsers(dest="what", required=True)
+    plot.subcommands = what  # where other packages add their figures (``plot gates``: insertbench.policies)
     p = what.add_parser("demos", help="trajectory and post-insertion figures (PNG), videos (mp4) of a dataset")
     p.add_argument("dataset", help="dataset id (under MINARI_DATASETS_PATH), folder or HDF5 file")
     p.add_argument("--out", default="figures", help="output folder")
@@ -70,7 +73,7 @@ def cmd_demos(args) -> int:
     configs = []
     for task in tasks:  # every argument and dataset id checked before anything is generated
         try:
-            cfg = DemoConfig(task, n=args.n, seed=args.seed, split=args.split, obs_mode=args.obs,
+            cfg = DemoConfig(task, n=args.n, seed=args.seed, split=args.split, obs_mode=args.obs, crop_size=args.crop_size,
                              pose_noise=args.noise, horizon=args.horizon,
                              human_like=None if args.plain else HumanLikeConfig(), keep_failed=args.keep_failed,
                              max_attempts=args.max_attempts)

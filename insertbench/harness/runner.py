@@ -123,7 +123,7 @@ def evaluate(config: EvalConfig, backend: Backend | None = None) -> dict:
                                           tasks=expected["tasks"])
             if out is not None:
                 log = results.EpisodeLog(results.log_path(out), header)
-        elif any(header["policy"].get(k) != v for k, v in meta.items()):  # .get: logs from before `training`
+        elif any(header["policy"].get(k) != v for k, v in meta.items()):  # .get: training, crop_size absent in older logs
             raise HarnessError(f"the policy declares {meta}, but the run was started with "
                                f"{ {k: header['policy'].get(k) for k in meta} }")
 

@@ -92,15 +92,16 @@ def build_policy(config: WorkerConfig):
     """(policy, its declared observations, the meta the harness records) from the config's
     factory: what every worker does once, before its first episode (exceptions propagate)."""
     from insertbench.harness.loading import load_factory
-    from insertbench.harness.protocol import check_policy, is_batched, is_privileged, obs_mode_for, training_of
+    from insertbench.harness.protocol import (check_policy, crop_size_of, is_batched, is_privileged, obs_mode_for,
+                                              training_of)
 
     if config.import_dir is not None and config.import_dir not in sys.path:
         sys.path.insert(0, config.import_dir)
     policy = load_factory(config.policy_target)(config.checkpoint, **config.policy_kwargs)
     observations = check_policy(policy)
     meta = {"observations": list(observations), "privileged": is_privileged(policy),
-            "obs_mode": obs_mode_for(observations), "training": training_of(policy),
-            "batched": is_batched(policy)}
+            "obs_mode": obs_mode_for(observations), "crop_size": crop_size_of(policy),
+            "training": training_of(policy), "batched": is_batched(policy)}
     return policy, observations, meta
 
 
@@ -112,6 +113,9 @@ class JobRunner:
     def __init__(self, policy, observations: tuple[str, ...], meta: dict, config: WorkerConfig):
         self.policy, self.observations, self.meta, self.config = policy, observations, meta, config
         self.envs: dict[str, list] = {}  # per task, as many envs as the largest batch of it so far
+        # The crop the policy declares (its image size), else the env's default.
+        self.env_kwargs = {"obs_mode": meta["obs_mode"]} | (
+            {} if meta.get("crop_size") is None else {"crop_size": meta["crop_size"]})
 
     def run(self, jobs: list, watch, on_done) -> None:
         """Run ``jobs``, ``on_done(record)`` per episode; a batch's failure raises
@@ -124,7 +128,7 @@ class JobRunner:
         watch.progress(Progress())  # no stale numbers if this episode dies before its first step
         task_envs = self.envs.setdefault(jobs[0].env_id, [])
         while len(task_envs) < len(jobs):
-            task_envs.append(gym.make(jobs[0].env_id, obs_mode=self.meta["obs_mode"], disable_env_checker=True))
+            task_envs.append(gym.make(jobs[0].env_id, **self.env_kwargs, disable_env_checker=True))
         privileged = self.meta["privileged"]
         if len(jobs) == 1:
             on_done(run_episode(task_envs[0], self.policy, jobs[0], self.observations, privileged,

@@ -76,21 +76,30 @@ class PoseDiffusionPolicy:
         return self.executor.act_batch(observations)
 
     def _predict_slots(self, slots: list[int], observations: list[dict]) -> np.ndarray:
-        rel_poses = np.stack([np.asarray(obs["rel_pose"], dtype=float) for obs in observations])
-        return self.predict_rel_poses(rel_poses, [self.episode_generators[i] for i in slots])
+        return self.predict(observations, [self.episode_generators[i] for i in slots])
 
     def predict_chunk(self, obs: dict[str, np.ndarray]) -> np.ndarray:
         """(h, 9) future relative poses (translation m + R6D) from ``obs["rel_pose"]``."""
-        return self.predict_rel_poses(np.asarray(obs["rel_pose"], dtype=float)[None])[0]
+        return self.predict([obs])[0]
 
     def predict_rel_poses(self, rel_poses: np.ndarray, generators: list[torch.Generator] | None = None) -> np.ndarray:
         """(B, 9) observed relative poses -> (B, h, 9) predicted chunks: the start noise of row
         b from ``generators[b]``, or all of it from ``self.generator``."""
-        x = torch.as_tensor(self.normalizer.normalize(rel_poses), dtype=torch.float32)
+        return self.predict([{"rel_pose": r} for r in np.asarray(rel_poses, dtype=float)], generators)
+
+    def predict(self, observations: list[dict], generators: list[torch.Generator] | None = None) -> np.ndarray:
+        """B observations -> (B, h, 9) predicted chunks (start noise as ``predict_rel_poses``)."""
+        x = self.model_input(observations)
         with torch.inference_mode():
-            noise = self.model.start_noise(x.shape[0], self.generator if generators is None else generators)
+            noise = self.model.start_noise(len(observations), self.generator if generators is None else generators)
             chunk = self._denoise(x, noise)
         return self.normalizer.unnormalize(chunk.double().numpy())
+
+    def model_input(self, observations: list[dict]):
+        """What the model conditions on (``PoseDiffusionModel.condition``): the normalised
+        (B, 9) relative poses. A policy that sees more overrides it (insertbench.policies.rpdp)."""
+        rel_poses = np.stack([np.asarray(obs["rel_pose"], dtype=float) for obs in observations])
+        return torch.as_tensor(self.normalizer.normalize(rel_poses), dtype=torch.float32)
 
 
 def checkpoint_env_id(doc: dict) -> str | None:
@@ -119,7 +128,14 @@ class PerTaskPolicy:
 
     def __init__(self, policies: dict[str, PoseDiffusionPolicy], source: str):
         self.policies, self.source = policies, source
-        self.observations = next(iter(policies.values())).observations  # all load with the same execution
+        first = next(iter(policies.values()))
+        self.observations = first.observations  # all load with the same execution
+        # What an image policy declares (insertbench.policies.rpdp), the same for every task's.
+        self.crop_size = getattr(first, "crop_size", None)
+        self.privileged = getattr(first, "privileged", False)
+        if any((getattr(p, "crop_size", None), getattr(p, "privileged", False)) != (self.crop_size, self.privileged)
+               for p in policies.values()):
+            raise ValueError(f"the checkpoints in {source} differ in crop size or privilege: one run needs one of each")
         self.active: PoseDiffusionPolicy | None = None
         self.training = _per_task_training(policies, source)
 
@@ -183,15 +199,24 @@ def load_policy(checkpoint: str | None, encoder: str, n_action_steps: int | None
     runs the sampler on torch or ONNX Runtime (``BACKENDS``); ``execution`` is ``"stream"``
     or ``"settle"`` (step-and-settle, insertbench.harness.executor)."""
     settle = settle_for(execution)
+    return load_file_or_folder(
+        checkpoint, lambda file: _load_one(file, encoder, n_action_steps, num_inference_steps, backend, settle),
+        "a pose diffusion policy", "posedp|spot")
+
+
+def load_file_or_folder(checkpoint: str | None, load_one, what: str, trained_by: str) -> PoseDiffusionPolicy | PerTaskPolicy:
+    """``load_one(path)`` of a checkpoint file, or of every ``*.safetensors`` in a folder, one
+    per task (each file's ``training.env_id``; two files for one task are refused). ``what``
+    and ``trained_by`` (``insertbench train`` policy names) word the error without one."""
     if checkpoint is None:
-        raise ValueError("a pose diffusion policy needs a trained checkpoint: pass --checkpoint FILE.safetensors "
-                         "or a folder of them (made by `insertbench train posedp|spot ...`)")
+        raise ValueError(f"{what} needs a trained checkpoint: pass --checkpoint FILE.safetensors "
+                         f"or a folder of them (made by `insertbench train {trained_by} ...`)")
     path = Path(checkpoint)
     if not path.is_dir():
-        return _load_one(path, encoder, n_action_steps, num_inference_steps, backend, settle)
+        return load_one(path)
     policies: dict[str, PoseDiffusionPolicy] = {}
     for file in sorted(path.glob("*.safetensors")):
-        policy = _load_one(file, encoder, n_action_steps, num_inference_steps, backend, settle)
+        policy = load_one(file)
         if policy.env_id is None:
             raise ValueError(f"{file} does not say which task it was trained on (training.env_id)")
         if policy.env_id in policies:

@@ -1,6 +1,7 @@
 """Cost of an observation per task (prints numbers; no pass/fail): the perception step
 (ray-cast visibility every few steps, estimator noise, calibration, repeatability) and the
-observation dict (with obs_mode ``pose``, ``pose+rgbd`` at 96/160/320 px, ``pose+pointcloud``),
+observation dict (with obs_mode ``pose``, ``pose+rgbd`` at 96/160/320 px, ``pose+pointcloud``,
+``images`` and ``images+depth``: the front and wrist frames at 128 x 96, ACT's input),
 against a whole control step.
 
     python benchmarks/bench_obs.py [--steps 90]
@@ -27,7 +28,8 @@ def main() -> None:
     print(f"{'task':34s} {'mode':22s} {'perceive ms':>11s} {'obs ms':>7s} {'step ms':>8s} {'share':>6s}")
     modes = [("none", "pose", 96), ("foundationpose", "pose", 96), ("foundationpose", "pose+rgbd", 96),
              ("foundationpose", "pose+rgbd", 160), ("foundationpose", "pose+rgbd", 320),
-             ("foundationpose", "pose+pointcloud", 96)]
+             ("foundationpose", "pose+pointcloud", 96), ("foundationpose", "images", 96),
+             ("foundationpose", "images+depth", 96)]
     for env_id in registered_ids():
         for profile, mode, size in modes:
             env = gym.make(env_id, pose_noise=profile, obs_mode=mode, crop_size=size).unwrapped
@@ -47,6 +49,7 @@ def main() -> None:
                 t_obs += time.perf_counter() - t0
             n = args.steps
             label = f"{profile[:4]} {mode}" + (f" {size}" if "rgbd" in mode else "")
+            label += " {}x{}".format(*env.image_size) if mode.startswith("images") else ""
             print(f"{env_id:34s} {label:22s} {t_perceive / n * 1e3:11.3f} {t_obs / n * 1e3:7.3f} "
                   f"{t_step / n * 1e3:8.2f} {(t_perceive + t_obs) / t_step:6.1%}")
 

@@ -1,7 +1,10 @@
-"""Cost of the pose diffusion policies (prints numbers; no pass/fail): milliseconds per
+"""Cost of the learned policies (prints numbers; no pass/fail): milliseconds per
 predicted chunk at batch 1 (10 DDIM steps, normalisation included: what ``act`` pays when
-it predicts), and optionally per training step, for PoseDP and the SPOT-style baseline at
-both sizes, on 1 and 2 torch threads. Target: PoseDP ``cpu`` <= 25 ms per chunk.
+it predicts), and optionally per training step, for PoseDP, the SPOT-style baseline and
+ACT at both sizes, on 1 and 2 torch threads. Target: PoseDP ``cpu`` <= 25 ms per chunk.
+ACT predicts a chunk every step (temporal ensembling): its row is one ``act`` call on two
+128 x 96 frames (the backbone on both cameras, the transformer, the ensemble), and its
+training step is at ACT's batch of 8 (``--act-train-batch``).
 
 With ``--onnx``, PoseDP's sampler on torch against ONNX Runtime (CPU execution provider,
 policies/posedp/onnx_sampler.py) at batch 1 and 8 (``--batches``), timed alternately call
@@ -11,7 +14,7 @@ batch 8.
 
 The weights are freshly initialised: the cost does not depend on their values.
 
-    python benchmarks/bench_policy.py [--repeats 30] [--train-batch 80] [--train-steps 0]
+    python benchmarks/bench_policy.py [--repeats 30] [--train-batch 80] [--train-steps 0] [--policies posedp,spot,act]
     python benchmarks/bench_policy.py --onnx [--sizes cpu,paper] [--batches 1,8] [--threads 1,2]
 """
 
@@ -94,12 +97,69 @@ def ms_per_train_step(model: PoseDiffusionModel, batch: int, steps: int) -> floa
     return statistics.median(times) * 1e3
 
 
+def act_rows(threads: list[int], repeats: int, train_batch: int, train_steps: int) -> None:
+    """ACT at both sizes: ms per ``act`` call (a chunk predicted and ensembled), and per training step."""
+    from insertbench.harness.protocol import TaskInfo
+    from insertbench.policies.act.config import ACTConfig, ACTTrainConfig
+    from insertbench.policies.act.data import MeanStd
+    from insertbench.policies.act.model import ACTModel
+    from insertbench.policies.act.policy import ACTPolicy
+    from insertbench.policies.act.train import ACTNormalizers
+
+    rng = np.random.default_rng(0)
+    pose = np.array([0.3, 0.0, 0.1, 1, 0, 0, 0, -1, 0], dtype=float)
+    norm = MeanStd(pose, np.full(9, 0.01))
+    for size in ("cpu", "paper"):
+        torch.manual_seed(0)
+        model = ACTModel(ACTConfig.for_size(size)).eval()
+        n_params = sum(p.numel() for p in model.parameters()) / 1e6
+        policy = ACTPolicy(model, ACTNormalizers(norm, norm))
+        H, W = model.config.image_hw
+        obs = {"front_rgb": rng.integers(0, 256, (H, W, 3), dtype=np.uint8),
+               "wrist_rgb": rng.integers(0, 256, (H, W, 3), dtype=np.uint8), "ee_pose": pose}
+        for n_threads in threads:
+            torch.set_num_threads(n_threads)
+            policy.reset(TaskInfo("InsertBench/USBC-v1", "id", 30.0, "images", None, 0))
+            for _ in range(3):
+                policy.act(obs)
+            times = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                policy.act(obs)
+                times.append(time.perf_counter() - t0)
+            row = f"{'act':7s} {size:6s} {n_params:8.2f} {n_threads:7d} {statistics.median(times) * 1e3:9.1f}"
+            if train_steps:
+                row += f" {act_ms_per_train_step(model, ACTTrainConfig(batch_size=train_batch), train_steps):22.0f}"
+            print(row, flush=True)
+
+
+def act_ms_per_train_step(model, train_config, steps: int) -> float:
+    model.train()
+    opt = torch.optim.AdamW(model.parameters(), lr=train_config.lr)
+    b, k = train_config.batch_size, model.config.chunk_size
+    frames = torch.randint(0, 256, (b, len(model.config.cameras), *model.config.image_hw, 3), dtype=torch.uint8)
+    proprio, actions, is_pad = torch.randn(b, 9), torch.randn(b, k, 9), torch.zeros(b, k, dtype=torch.bool)
+    times = []
+    for i in range(steps + 2):
+        t0 = time.perf_counter()
+        loss, _ = model.loss(model.image_tensor(frames), proprio, actions, is_pad, train_config.kl_weight)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        if i >= 2:
+            times.append(time.perf_counter() - t0)
+    model.eval()
+    return statistics.median(times) * 1e3
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=30, help="chunks timed per row (median reported)")
     parser.add_argument("--train-batch", type=int, default=80)
     parser.add_argument("--train-steps", type=int, default=0, help="training steps timed per row (0: skip)")
     parser.add_argument("--threads", default="1,2")
+    parser.add_argument("--policies", default="posedp,spot,act", help="comma-separated: posedp, spot, act")
+    parser.add_argument("--act-train-batch", type=int, default=8, help="ACT's training batch (ACT: 8)")
     parser.add_argument("--onnx", action="store_true", help="torch against ONNX Runtime for PoseDP's sampler")
     parser.add_argument("--sizes", default="cpu", help="with --onnx: comma-separated sizes")
     parser.add_argument("--batches", default="1,8", help="with --onnx: comma-separated batch sizes")
@@ -110,19 +170,28 @@ def main() -> None:
         return
     normalizer = PoseNormalizer((-0.01, -0.01, -0.015), (0.01, 0.01, 0.06))
     print(f"{'policy':7s} {'size':6s} {'params M':>8s} {'threads':>7s} {'ms/chunk':>9s}"
-          + (f" {'ms/train step (b' + str(args.train_batch) + ')':>22s}" if args.train_steps else ""))
+          + (f" {'ms/train step':>22s}" if args.train_steps else ""))  # batch --train-batch, ACT's --act-train-batch
+    chosen = args.policies.split(",")
+    unknown = set(chosen) - {*POLICIES, "act"}
+    if unknown:
+        parser.error(f"unknown policies {sorted(unknown)}")
+    threads = [int(t) for t in args.threads.split(",")]
     for name, encoder in POLICIES.items():
+        if name not in chosen:
+            continue
         for size in ("cpu", "paper"):
             torch.manual_seed(0)
             model = PoseDiffusionModel(PoseDPConfig.for_size(size, encoder=encoder)).eval()
             n_params = sum(p.numel() for p in model.parameters()) / 1e6
             policy = PoseDiffusionPolicy(model, normalizer)
-            for threads in (int(t) for t in args.threads.split(",")):
-                torch.set_num_threads(threads)
-                row = f"{name:7s} {size:6s} {n_params:8.2f} {threads:7d} {ms_per_chunk(policy, args.repeats):9.1f}"
+            for n_threads in threads:
+                torch.set_num_threads(n_threads)
+                row = f"{name:7s} {size:6s} {n_params:8.2f} {n_threads:7d} {ms_per_chunk(policy, args.repeats):9.1f}"
                 if args.train_steps:
                     row += f" {ms_per_train_step(model, args.train_batch, args.train_steps):22.0f}"
                 print(row, flush=True)
+    if "act" in chosen:
+        act_rows(threads, args.repeats, args.act_train_batch, args.train_steps)
 
 
 if __name__ == "__main__":

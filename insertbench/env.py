@@ -23,6 +23,11 @@ frame, as position (m) + R6D. Observation (``Dict``), all translation + R6D (9 v
 ``wrist_ft``       wrist force (N) and torque (N m), gripper frame
 =================  ===============================================================
 
+Image keys by ``obs_mode`` (docs/perception.md): the crop around both objects (``rgb``,
+``depth``, ``goal_*``, ``crop_box``; ``pose+rgbd``), its point cloud (``pose+pointcloud``),
+the front and wrist cameras' colour frames (``front_rgb``, ``wrist_rgb``; ``images``) and
+their depth (``front_depth``, ``wrist_depth``; ``images+depth``), or all of them (``all``).
+
 Poses are as the perception profile (``pose_noise=``, by default ``"foundationpose"`` as for
 the registered ids; docs/perception.md) reports them; ``pose_noise="none"`` gives the truth,
 which ``info`` always carries (docs/env.md). ``evaluate()`` decides each step's outcome:
@@ -46,6 +51,7 @@ from insertbench.geometry import fixture_height
 from insertbench.gl import RenderingUnavailable, fit_offscreen, gl_errors, has_display
 from insertbench.perception.noise import (BENCHMARK_PROFILE, PoseNoise, Repeatability, calibration_offset,
                                           common_noise, resolve_profile, scale_estimator)
+from insertbench.perception.camera_render import CameraRenderer
 from insertbench.perception.crop import CropRenderer, crop_box, crop_intrinsics, noisy_depth, point_cloud
 from insertbench.perception.visibility import VisibilityProbe
 from insertbench.sim.camera import camera_pose_cv, intrinsics
@@ -64,7 +70,9 @@ GRIP_PRELOAD_N = 2.0  # grip force at the first substep (then ramps to the full 
 HOME_Q = np.array([0.0, -0.2, 0.6, 0.0, 1.2, 0.0])  # IK warm start: gripper pointing down
 
 FAILURE_CLASSES = ("timeout", "jam", "miss", "dropped_part", "physics_invalid")
-OBS_MODES = ("pose", "pose+rgbd", "pose+pointcloud", "all")
+OBS_MODES = ("pose", "pose+rgbd", "pose+pointcloud", "images", "images+depth", "all")
+CAMERAS = ("front", "wrist")  # the "images" modes' frames: <camera>_rgb (and <camera>_depth)
+IMAGE_SIZE = (128, 96)  # (width, height) of the "images" modes' camera frames, 4:3 as the front camera's
 
 
 @dataclass
@@ -114,7 +122,8 @@ class InsertionEnv(gym.Env):
                  render_width: int = 640, render_height: int = 480, max_timestep_s: float | None = None,
                  pose_noise=BENCHMARK_PROFILE, obs_mode: str = "pose", crop_size: int = 96, n_points: int = 1024,
                  task_spec: TaskSpec | None = None, pose_noise_scale: float = 1.0,
-                 compliance: str | Compliance = DEFAULT_MODE, terminate_on_success: bool = True):
+                 compliance: str | Compliance = DEFAULT_MODE, terminate_on_success: bool = True,
+                 image_size: tuple[int, int] = IMAGE_SIZE):
         self.task_spec = task_spec if task_spec is not None else make_spec(task, clearance_mm)
         if not isinstance(terminate_on_success, bool):
             raise ValueError(f"terminate_on_success must be True or False, got {terminate_on_success!r}")
@@ -136,7 +145,12 @@ class InsertionEnv(gym.Env):
             raise ValueError(f"obs_mode must be one of {OBS_MODES}, got {obs_mode!r}")
         if crop_size < 8 or n_points < 1:
             raise ValueError("crop_size must be >= 8 and n_points >= 1")
+        image_size = tuple(image_size)
+        if len(image_size) != 2 or not all(isinstance(v, numbers.Integral) and not isinstance(v, bool) and v >= 8
+                                           for v in image_size):
+            raise ValueError(f"image_size must be (width, height), whole numbers >= 8, got {image_size!r}")
         self.obs_mode, self.crop_size, self.n_points = obs_mode, crop_size, n_points
+        self.image_size = (int(image_size[0]), int(image_size[1]))
         self.split = split
         self.reward_type = reward_type
         self.render_mode = render_mode
@@ -182,6 +196,7 @@ class InsertionEnv(gym.Env):
                                              hit_body_ids=body_ids(FIXTURE_BODIES))
         self._focal_px = intrinsics(self.model, self.ids.camera, 640, 480)[0, 0]  # the calibrated camera
         self._crop_renderer = CropRenderer(self.model, self.ids.camera, self.crop_size)
+        self._camera_renderer = CameraRenderer(self.model, *self.image_size)  # front and wrist frames
         self._K_full = intrinsics(self.model, self.ids.camera, 640, 480)
         self._source_corners = _body_box_corners(self.model, [self.ids.source_body])
         self._target_corners = _body_box_corners(self.model, target_bodies)
@@ -214,6 +229,11 @@ class InsertionEnv(gym.Env):
             self.observation_space["crop_box"] = spaces.Box(0.0, 640.0, (4,), np.float64)
         if self.obs_mode in ("pose+pointcloud", "all"):
             self.observation_space["pointcloud"] = spaces.Box(-100.0, 100.0, (self.n_points, 3), np.float32)
+        W, H = self.image_size
+        for camera in CAMERAS if self.obs_mode in ("images", "images+depth", "all") else ():
+            self.observation_space[f"{camera}_rgb"] = spaces.Box(0, 255, (H, W, 3), np.uint8)
+            if self.obs_mode != "images":
+                self.observation_space[f"{camera}_depth"] = spaces.Box(0.0, 100.0, (H, W), np.float32)
         low = np.concatenate([self.workspace.low, -np.ones(6)])
         high = np.concatenate([self.workspace.high, np.ones(6)])
         self.action_space = spaces.Box(low, high, dtype=np.float64)
@@ -262,7 +282,7 @@ class InsertionEnv(gym.Env):
         self._repeatability.reset(robot_rng)
         self._calibration = calibration_offset(self.noise_profile, robot_rng)
         self._visibility, self._perceive_count = None, 0
-        if self.obs_mode != "pose":
+        if self.obs_mode in ("pose+rgbd", "pose+pointcloud", "all"):
             self._goal = self._render_goal(T_b_t, T_e_s)
         self.place(T_b_t, T_t_s, T_e_s, split=split)
         if self.render_mode == "human":
@@ -478,9 +498,17 @@ class InsertionEnv(gym.Env):
         } | self._image_observation(p)
 
     def _image_observation(self, p: dict) -> dict:
-        """RGBD crop around both objects at their estimated poses, and/or its point cloud."""
-        if self.obs_mode == "pose":
-            return {}
+        """RGBD crop around both objects at their estimated poses, and/or its point cloud,
+        and/or the front and wrist cameras' frames."""
+        out = {}
+        if self.obs_mode in ("pose+rgbd", "pose+pointcloud", "all"):
+            out |= self._crop_observation(p)
+        if self.obs_mode in ("images", "images+depth", "all"):  # after the crop: its noise draws as before
+            out |= self._camera_frames(depth=self.obs_mode != "images")
+        return out
+
+    def _crop_observation(self, p: dict) -> dict:
+        """The RGBD crop (``pose+rgbd``) and/or its point cloud (``pose+pointcloud``)."""
         box = self._crop_of(p["T_c_s"], p["T_c_t"])
         rgb, depth = self._crop_renderer.render(self.data, box)
         prof = self.noise_profile
@@ -494,6 +522,19 @@ class InsertionEnv(gym.Env):
             K = crop_intrinsics(self._K_full, box, self.crop_size)
             boxes = ((p["T_c_s"], self._source_corners), (p["T_c_t"], self._target_corners))
             out["pointcloud"] = point_cloud(depth, K, self.n_points, self._image_rng, boxes)
+        return out
+
+    def _camera_frames(self, depth: bool) -> dict:
+        """``front_rgb`` (the whole front view) and ``wrist_rgb`` at ``image_size``, with
+        ``depth`` also ``front_depth`` / ``wrist_depth``: the one place the two cameras'
+        frames are made, so image sensor noise on the colour goes here. Depth gets the
+        profile's depth noise, as the crop's does."""
+        prof, out = self.noise_profile, {}
+        for camera, camera_id in ((CAMERAS[0], self.ids.camera), (CAMERAS[1], self.ids.wrist_camera)):
+            rgb, z = self._camera_renderer.render_camera(self.data, camera_id)
+            out[f"{camera}_rgb"] = rgb
+            if depth:
+                out[f"{camera}_depth"] = noisy_depth(z, *prof.depth_sigma, prof.depth_edge_dropout, self._image_rng)
         return out
 
     def _crop_of(self, T_c_s: np.ndarray, T_c_t: np.ndarray):
@@ -601,6 +642,7 @@ class InsertionEnv(gym.Env):
 
     def close(self):
         self._crop_renderer.close()
+        self._camera_renderer.close()
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

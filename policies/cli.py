@@ -1,8 +1,9 @@
-"""``insertbench train posedp|spot|sac|ppo``: the subcommand, found by insertbench/cli.py through the
+"""``insertbench train posedp|spot|act|sac|ppo``: the subcommand, found by insertbench/cli.py through the
 ``insertbench.commands`` entry point (pyproject.toml).
 
 Torch is imported only when a training runs, so ``insertbench`` works without the
-``policy`` extra. ``sac`` and ``ppo`` are insertbench.baselines.rl's (the ``rl`` extra).
+``policy`` extra. ``act`` is insertbench.policies.act's; ``sac`` and ``ppo`` are
+insertbench.baselines.rl's (the ``rl`` extra).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import sys
 from pathlib import Path
 
 from insertbench.baselines.rl import cli as rl_cli
+from insertbench.policies.act import cli as act_cli
 
 # The policy name on the command line -> the pose encoder it trains
 # (insertbench.baselines.spot.ENCODER for spot; written out here so that registering the
@@ -21,11 +23,12 @@ TRAINABLE = {"posedp": "disentangled", "spot": "mlp"}
 
 
 def add_parsers(subparsers) -> None:
-    train = subparsers.add_parser("train", help="train PoseDP or the SPOT-style baseline on a demo dataset, "
+    train = subparsers.add_parser("train", help="train PoseDP, the SPOT-style baseline or ACT on a demo dataset, "
                                                 "or SAC or PPO on a task")
-    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,sac,ppo}")
+    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,act,sac,ppo}")
     for policy in sorted(TRAINABLE):
         _add_imitation_parser(trainers, policy)
+    act_cli.add_parser(trainers)  # act: insertbench.policies.act
     rl_cli.add_parsers(trainers)  # sac, ppo: insertbench.baselines.rl
 
 

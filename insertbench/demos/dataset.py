@@ -37,7 +37,8 @@ from insertbench.demos.generate import DEFAULT_N, Generated, make_env
 from insertbench.tasks import registered_ids
 
 ENV_ID_RE = re.compile(r"^InsertBench/(?P<name>[A-Za-z0-9.\-]+?)-v(?P<version>\d+)$")
-OBS_SUFFIX = {"pose": "", "pose+rgbd": "-rgbd", "pose+pointcloud": "-pointcloud", "all": "-all"}
+OBS_SUFFIX = {"pose": "", "pose+rgbd": "-rgbd", "pose+pointcloud": "-pointcloud", "images": "-images",
+              "images+depth": "-imagesdepth", "all": "-all"}
 METADATA_KEY = "insertbench"
 COMPRESSIONS = ("gzip", "lzf", "none")
 _MAIN_FILE = "main_data.hdf5"

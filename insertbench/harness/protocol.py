@@ -56,7 +56,13 @@ PRIVILEGED_INFO_KEY = "info"
 POSE_KEYS = ("rel_pose", "source_pose", "target_pose", "ee_pose", "joint_pos", "T_base_camera", "wrist_ft")
 RGBD_KEYS = ("rgb", "depth", "crop_box", "goal_rgb", "goal_depth")
 POINTCLOUD_KEYS = ("pointcloud",)
+CAMERA_RGB_KEYS = ("front_rgb", "wrist_rgb")
+CAMERA_DEPTH_KEYS = ("front_depth", "wrist_depth")
 GOAL_KEYS = ("goal_rgb", "goal_depth")
+# The keys each mode adds to the pose ones, smallest first (obs_mode_for picks the first that fits).
+MODE_KEYS = {"pose": (), "pose+rgbd": RGBD_KEYS, "pose+pointcloud": POINTCLOUD_KEYS, "images": CAMERA_RGB_KEYS,
+             "images+depth": CAMERA_RGB_KEYS + CAMERA_DEPTH_KEYS,
+             "all": RGBD_KEYS + POINTCLOUD_KEYS + CAMERA_RGB_KEYS + CAMERA_DEPTH_KEYS}
 
 
 @dataclass(frozen=True)
@@ -90,16 +96,15 @@ def is_batched(policy) -> bool:
 
 
 def obs_mode_for(observations) -> str:
-    """The smallest env ``obs_mode`` that provides every key in ``observations``."""
+    """The smallest env ``obs_mode`` that provides every key in ``observations``: the first
+    of ``MODE_KEYS`` (smallest first) whose image keys include the ones asked for; ``pose``
+    for pose keys only, ``all`` where they come from two of the other modes."""
     keys = set(observations)
-    unknown = keys - set(POSE_KEYS + RGBD_KEYS + POINTCLOUD_KEYS)
+    known = POSE_KEYS + RGBD_KEYS + POINTCLOUD_KEYS + CAMERA_RGB_KEYS + CAMERA_DEPTH_KEYS
+    unknown = keys - set(known)
     if unknown:
-        raise ValueError(f"unknown observation keys {sorted(unknown)}; known: "
-                         f"{', '.join(POSE_KEYS + RGBD_KEYS + POINTCLOUD_KEYS)}")
-    rgbd, cloud = bool(keys & set(RGBD_KEYS)), bool(keys & set(POINTCLOUD_KEYS))
-    if rgbd and cloud:
-        return "all"
-    return "pose+rgbd" if rgbd else "pose+pointcloud" if cloud else "pose"
+        raise ValueError(f"unknown observation keys {sorted(unknown)}; known: {', '.join(known)}")
+    return next(mode for mode, mode_keys in MODE_KEYS.items() if keys - set(POSE_KEYS) <= set(mode_keys))
 
 
 def is_privileged(policy) -> bool:

@@ -138,7 +138,8 @@ class SceneIds:
     target_body: int
     target_mocap: int
     ee_site: int
-    camera: int
+    camera: int  # the front camera
+    wrist_camera: int
     arm_actuators: np.ndarray
     grip_actuator: int
     bore_sensor: int  # sensordata address: (found, dist)
@@ -169,6 +170,7 @@ class SceneIds:
             target_mocap=int(m.body_mocapid[m.body("target").id]),
             ee_site=m.site("ee").id,
             camera=m.camera("front").id,
+            wrist_camera=m.camera("wrist").id,
             arm_actuators=np.array([m.actuator(n).id for n in ARM_JOINTS]),
             grip_actuator=m.actuator("grip").id,
             bore_sensor=int(m.sensor_adr[m.sensor("bore_contact").id]),

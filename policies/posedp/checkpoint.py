@@ -25,14 +25,20 @@ FORMAT = "insertbench.pose_diffusion/1"
 def save_checkpoint(path: str | Path, model: PoseDiffusionModel, normalizer: PoseNormalizer,
                     training: dict | None = None) -> Path:
     """Write ``path`` (.safetensors) and its ``.json`` twin; returns ``path``."""
+    doc = {"format": FORMAT, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
+           "training": training or {}}
+    return write_checkpoint(path, model.state_dict(), doc)
+
+
+def write_checkpoint(path: str | Path, state_dict: dict, doc: dict) -> Path:
+    """Write ``state_dict``'s tensors to ``path`` (.safetensors) with ``doc`` embedded, and
+    ``doc`` beside it as ``.json``; returns ``path``. Any policy's checkpoint format."""
     path = Path(path)
     if path.suffix != ".safetensors":
         raise ValueError(f"checkpoint path must end in .safetensors, got {path}")
-    doc = {"format": FORMAT, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
-           "training": training or {}}
     text = json.dumps(doc, indent=1, sort_keys=True)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tensors = {k: v.detach().contiguous() for k, v in model.state_dict().items()}
+    tensors = {k: v.detach().contiguous() for k, v in state_dict.items()}
     # Written aside and renamed: a run killed while saving leaves no half-written checkpoint
     # (policies/reproduce.sh keeps a checkpoint that exists).
     partial = path.with_name(path.name + ".partial")
@@ -42,8 +48,8 @@ def save_checkpoint(path: str | Path, model: PoseDiffusionModel, normalizer: Pos
     return path
 
 
-def read_document(path: str | Path) -> dict:
-    """The JSON document of a checkpoint (config, normaliser, training)."""
+def read_document(path: str | Path, fmt: str = FORMAT) -> dict:
+    """The JSON document of a checkpoint (config, normaliser, training) of format ``fmt``."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
@@ -54,18 +60,22 @@ def read_document(path: str | Path) -> dict:
         raise ValueError(f"{path} is not a safetensors file ({e}): give the FILE.safetensors that "
                          "`insertbench train` writes, or a folder of them") from None
     if "insertbench" not in meta:
-        raise ValueError(f"{path} is a safetensors file without an insertbench config: not a PoseDP checkpoint")
+        raise ValueError(f"{path} is a safetensors file without an insertbench config: not an insertbench checkpoint")
     doc = json.loads(meta["insertbench"])
-    if doc.get("format") != FORMAT:
-        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {FORMAT!r}")
+    if doc.get("format") != fmt:
+        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {fmt!r}")
     return doc
+
+
+def read_tensors(path: str | Path) -> dict:
+    """Every tensor of a safetensors checkpoint, by name."""
+    with safe_open(str(path), framework="pt") as f:
+        return {k: f.get_tensor(k) for k in f.keys()}
 
 
 def load_checkpoint(path: str | Path) -> tuple[PoseDiffusionModel, PoseNormalizer, dict]:
     """-> (model in eval mode, normaliser, the JSON document)."""
     doc = read_document(path)
     model = PoseDiffusionModel(PoseDPConfig.from_dict(doc["config"]))
-    with safe_open(str(path), framework="pt") as f:
-        state = {k: f.get_tensor(k) for k in f.keys()}
-    model.load_state_dict(state, strict=True)
+    model.load_state_dict(read_tensors(path), strict=True)
     return model.eval(), PoseNormalizer.from_dict(doc["normalizer"]), doc

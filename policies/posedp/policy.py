@@ -156,11 +156,16 @@ def load_policy(checkpoint: str | None, encoder: str, n_action_steps: int | None
         raise ValueError("a pose diffusion policy needs a trained checkpoint: pass --checkpoint FILE.safetensors "
                          "or a folder of them (made by `insertbench train posedp|spot ...`)")
     path = Path(checkpoint)
-    if not path.is_dir():
-        return _load_one(path, encoder, n_action_steps, num_inference_steps, backend, settle)
-    policies: dict[str, PoseDiffusionPolicy] = {}
+    load = lambda file: _load_one(file, encoder, n_action_steps, num_inference_steps, backend, settle)  # noqa: E731
+    return load(path) if not path.is_dir() else load_per_task(path, load)
+
+
+def load_per_task(path: Path, load) -> PerTaskPolicy:
+    """A folder of checkpoints -> one policy per task: ``load(file)`` gives each file's policy,
+    with its ``env_id`` (a file without one, or two files for one task, are refused)."""
+    policies = {}
     for file in sorted(path.glob("*.safetensors")):
-        policy = _load_one(file, encoder, n_action_steps, num_inference_steps, backend, settle)
+        policy = load(file)
         if policy.env_id is None:
             raise ValueError(f"{file} does not say which task it was trained on (training.env_id)")
         if policy.env_id in policies:

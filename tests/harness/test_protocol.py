@@ -23,6 +23,11 @@ def test_smallest_obs_mode_is_picked():
     assert obs_mode_for(("rel_pose", "goal_rgb")) == "pose+rgbd"
     assert obs_mode_for(("pointcloud",)) == "pose+pointcloud"
     assert obs_mode_for(("depth", "pointcloud")) == "all"
+    assert obs_mode_for(("wrist_rgb", "front_rgb", "ee_pose")) == "images"
+    assert obs_mode_for(("wrist_depth",)) == "images+depth"
+    assert obs_mode_for(("front_rgb", "front_depth")) == "images+depth"
+    assert obs_mode_for(("wrist_rgb", "rgb")) == "all"
+    assert obs_mode_for(("front_depth", "pointcloud")) == "all"
     with pytest.raises(ValueError, match="unknown observation keys"):
         obs_mode_for(("rel_pose", "T_base_source"))
 

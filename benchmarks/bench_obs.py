@@ -4,7 +4,7 @@ observation dict (with obs_mode ``pose``, ``pose+rgbd`` at 96/160/320 px, ``pose
 ``images`` and ``images+depth``: the front and wrist frames at 128 x 96, ACT's input),
 against a whole control step.
 
-    python benchmarks/bench_obs.py [--steps 90]
+    python benchmarks/bench_obs.py [--steps 90] [--tasks USBC-v1,...] [--modes pose,images,...]
 """
 
 from __future__ import annotations
@@ -18,19 +18,23 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
 import gymnasium as gym  # noqa: E402
 
 import insertbench  # noqa: F401,E402
-from insertbench.tasks import registered_ids  # noqa: E402
+from insertbench.tasks import resolve_tasks  # noqa: E402
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=90)
+    parser.add_argument("--tasks", default="all", help="'all', or comma-separated ids without 'InsertBench/'")
+    parser.add_argument("--modes", default=None, help="comma-separated obs modes (default: every row)")
     args = parser.parse_args()
     print(f"{'task':34s} {'mode':22s} {'perceive ms':>11s} {'obs ms':>7s} {'step ms':>8s} {'share':>6s}")
     modes = [("none", "pose", 96), ("foundationpose", "pose", 96), ("foundationpose", "pose+rgbd", 96),
              ("foundationpose", "pose+rgbd", 160), ("foundationpose", "pose+rgbd", 320),
              ("foundationpose", "pose+pointcloud", 96), ("foundationpose", "images", 96),
              ("foundationpose", "images+depth", 96)]
-    for env_id in registered_ids():
+    if args.modes is not None:
+        modes = [row for row in modes if row[1] in args.modes.split(",")]
+    for env_id in resolve_tasks(args.tasks):
         for profile, mode, size in modes:
             env = gym.make(env_id, pose_noise=profile, obs_mode=mode, crop_size=size).unwrapped
             obs, _ = env.reset(seed=0)

@@ -9,12 +9,12 @@ insertbench.baselines.rl's (the ``rl`` extra).
 from __future__ import annotations
 
 import argparse
-import re
 import sys
 from pathlib import Path
 
 from insertbench.baselines.rl import cli as rl_cli
 from insertbench.policies.act import cli as act_cli
+from insertbench.policies.training_data import default_checkpoint_path, load_dataset_demos
 
 # The policy name on the command line -> the pose encoder it trains
 # (insertbench.baselines.spot.ENCODER for spot; written out here so that registering the
@@ -54,27 +54,6 @@ def _add_imitation_parser(trainers, policy: str) -> None:
                    help="continue the killed run whose state (OUT.train-state.pt, written every 200 steps) is there")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_train)
-
-
-def default_checkpoint_path(policy: str, dataset: str, size: str, seed: int) -> Path:
-    slug = re.sub(r"[^A-Za-z0-9.]+", "_", dataset).strip("_")
-    return Path("checkpoints") / f"{policy}_{slug}_{size}_s{seed}.safetensors"
-
-
-def load_dataset_demos(dataset: str) -> tuple[list, str]:
-    """(the demonstrations, the task they were recorded on)."""
-    try:
-        from insertbench.demos import load_demos, load_metadata
-
-        demos = load_demos(dataset)
-        env_id = load_metadata(dataset)["generator"]["env_id"]
-    except ImportError as e:
-        raise SystemExit(f"reading demo datasets needs the demos extra ({e}): pip install 'insertbench[demos]'") from e
-    except (FileNotFoundError, ValueError) as e:
-        raise SystemExit(str(e)) from e
-    if not demos:
-        raise SystemExit(f"dataset {dataset!r} holds no demonstrations")
-    return demos, env_id
 
 
 def cmd_train(args) -> int:

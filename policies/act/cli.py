@@ -41,7 +41,7 @@ def cmd_train_act(args) -> int:
         from insertbench.policies.posedp.train import steps_for_epochs
     except ImportError as e:
         raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
-    from insertbench.policies.cli import default_checkpoint_path, load_dataset_demos
+    from insertbench.policies.training_data import default_checkpoint_path, load_dataset_demos
 
     if args.threads < 1:
         raise SystemExit(f"--threads must be >= 1, got {args.threads}")

@@ -12,6 +12,7 @@ import json
 import os
 from pathlib import Path
 
+import torch
 from safetensors import SafetensorError, safe_open
 from safetensors.torch import save_file
 
@@ -23,22 +24,18 @@ FORMAT = "insertbench.pose_diffusion/1"
 
 
 def save_checkpoint(path: str | Path, model: PoseDiffusionModel, normalizer: PoseNormalizer,
-                    training: dict | None = None) -> Path:
-    """Write ``path`` (.safetensors) and its ``.json`` twin; returns ``path``."""
-    doc = {"format": FORMAT, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
-           "training": training or {}}
-    return write_checkpoint(path, model.state_dict(), doc)
-
-
-def write_checkpoint(path: str | Path, state_dict: dict, doc: dict) -> Path:
-    """Write ``state_dict``'s tensors to ``path`` (.safetensors) with ``doc`` embedded, and
-    ``doc`` beside it as ``.json``; returns ``path``. Any policy's checkpoint format."""
+                    training: dict | None = None, format: str = FORMAT) -> Path:
+    """Write ``path`` (.safetensors) and its ``.json`` twin; returns ``path``. ``format``
+    names the kind of model (another policy's checkpoints, insertbench.policies.rise, store
+    their own config and normaliser the same way under their own format)."""
     path = Path(path)
     if path.suffix != ".safetensors":
         raise ValueError(f"checkpoint path must end in .safetensors, got {path}")
+    doc = {"format": format, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
+           "training": training or {}}
     text = json.dumps(doc, indent=1, sort_keys=True)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tensors = {k: v.detach().contiguous() for k, v in state_dict.items()}
+    tensors = {k: v.detach().contiguous() for k, v in model.state_dict().items()}
     # Written aside and renamed: a run killed while saving leaves no half-written checkpoint
     # (policies/reproduce.sh keeps a checkpoint that exists).
     partial = path.with_name(path.name + ".partial")
@@ -48,8 +45,8 @@ def write_checkpoint(path: str | Path, state_dict: dict, doc: dict) -> Path:
     return path
 
 
-def read_document(path: str | Path, fmt: str = FORMAT) -> dict:
-    """The JSON document of a checkpoint (config, normaliser, training) of format ``fmt``."""
+def read_document(path: str | Path, format: str = FORMAT) -> dict:
+    """The JSON document of a checkpoint (config, normaliser, training) of the kind ``format``."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
@@ -62,20 +59,21 @@ def read_document(path: str | Path, fmt: str = FORMAT) -> dict:
     if "insertbench" not in meta:
         raise ValueError(f"{path} is a safetensors file without an insertbench config: not an insertbench checkpoint")
     doc = json.loads(meta["insertbench"])
-    if doc.get("format") != fmt:
-        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {fmt!r}")
+    if doc.get("format") != format:
+        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {format!r}")
     return doc
 
 
-def read_tensors(path: str | Path) -> dict:
-    """Every tensor of a safetensors checkpoint, by name."""
+def load_weights(path: str | Path, model: torch.nn.Module) -> torch.nn.Module:
+    """``model`` with the checkpoint's weights (strict: every tensor, no other), in eval mode."""
     with safe_open(str(path), framework="pt") as f:
-        return {k: f.get_tensor(k) for k in f.keys()}
+        state = {k: f.get_tensor(k) for k in f.keys()}
+    model.load_state_dict(state, strict=True)
+    return model.eval()
 
 
 def load_checkpoint(path: str | Path) -> tuple[PoseDiffusionModel, PoseNormalizer, dict]:
     """-> (model in eval mode, normaliser, the JSON document)."""
     doc = read_document(path)
-    model = PoseDiffusionModel(PoseDPConfig.from_dict(doc["config"]))
-    model.load_state_dict(read_tensors(path), strict=True)
-    return model.eval(), PoseNormalizer.from_dict(doc["normalizer"]), doc
+    model = load_weights(path, PoseDiffusionModel(PoseDPConfig.from_dict(doc["config"])))
+    return model, PoseNormalizer.from_dict(doc["normalizer"]), doc

@@ -35,16 +35,21 @@ from insertbench.policies.posedp.policy import PoseDiffusionPolicy
 POLICIES = {"posedp": "disentangled", "spot": "mlp"}
 
 
-def ms_per_chunk(policy: PoseDiffusionPolicy, repeats: int) -> float:
-    obs = {"rel_pose": np.array([0.001, -0.002, 0.01, 1, 0, 0, 0, 1, 0], dtype=float)}
-    for _ in range(3):
-        policy.predict_chunk(obs)
+def median_ms(call, repeats: int, warmup: int = 3) -> float:
+    """Median wall-clock milliseconds of ``call()`` over ``repeats`` calls after ``warmup``."""
+    for _ in range(warmup):
+        call()
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        policy.predict_chunk(obs)
+        call()
         times.append(time.perf_counter() - t0)
     return statistics.median(times) * 1e3
+
+
+def ms_per_chunk(policy: PoseDiffusionPolicy, repeats: int) -> float:
+    obs = {"rel_pose": np.array([0.001, -0.002, 0.01, 1, 0, 0, 0, 1, 0], dtype=float)}
+    return median_ms(lambda: policy.predict_chunk(obs), repeats)
 
 
 def onnx_against_torch(sizes: list[str], batches: list[int], threads: list[int], repeats: int) -> None:
@@ -81,20 +86,24 @@ def onnx_against_torch(sizes: list[str], batches: list[int], threads: list[int],
 
 
 def ms_per_train_step(model: PoseDiffusionModel, batch: int, steps: int) -> float:
-    model.train()
-    opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
     obs, chunk = torch.randn(batch, 9), torch.randn(batch, model.config.horizon, 9).clamp(-1, 1)
-    times = []
-    for i in range(steps + 2):
-        t0 = time.perf_counter()
-        loss = model.loss(obs, chunk)
+    return train_step_ms(model, lambda: model.loss(obs, chunk), steps, lr=1e-4)
+
+
+def train_step_ms(model: torch.nn.Module, loss_fn, steps: int, lr: float) -> float:
+    """Median ms of an AdamW step on ``loss_fn()`` (the model in training mode, 2 warm-up steps)."""
+    model.train()
+    opt = torch.optim.AdamW(model.parameters(), lr=lr)
+
+    def step():
+        loss = loss_fn()
         opt.zero_grad()
         loss.backward()
         opt.step()
-        if i >= 2:
-            times.append(time.perf_counter() - t0)
+
+    ms = median_ms(step, steps, warmup=2)
     model.eval()
-    return statistics.median(times) * 1e3
+    return ms
 
 
 def act_rows(threads: list[int], repeats: int, train_batch: int, train_steps: int) -> None:
@@ -120,36 +129,19 @@ def act_rows(threads: list[int], repeats: int, train_batch: int, train_steps: in
         for n_threads in threads:
             torch.set_num_threads(n_threads)
             policy.reset(TaskInfo("InsertBench/USBC-v1", "id", 30.0, "images", None, 0))
-            for _ in range(3):
-                policy.act(obs)
-            times = []
-            for _ in range(repeats):
-                t0 = time.perf_counter()
-                policy.act(obs)
-                times.append(time.perf_counter() - t0)
-            row = f"{'act':7s} {size:6s} {n_params:8.2f} {n_threads:7d} {statistics.median(times) * 1e3:9.1f}"
+            ms = median_ms(lambda: policy.act(obs), repeats)
+            row = f"{'act':7s} {size:6s} {n_params:8.2f} {n_threads:7d} {ms:9.1f}"
             if train_steps:
                 row += f" {act_ms_per_train_step(model, ACTTrainConfig(batch_size=train_batch), train_steps):22.0f}"
             print(row, flush=True)
 
 
 def act_ms_per_train_step(model, train_config, steps: int) -> float:
-    model.train()
-    opt = torch.optim.AdamW(model.parameters(), lr=train_config.lr)
     b, k = train_config.batch_size, model.config.chunk_size
     frames = torch.randint(0, 256, (b, len(model.config.cameras), *model.config.image_hw, 3), dtype=torch.uint8)
     proprio, actions, is_pad = torch.randn(b, 9), torch.randn(b, k, 9), torch.zeros(b, k, dtype=torch.bool)
-    times = []
-    for i in range(steps + 2):
-        t0 = time.perf_counter()
-        loss, _ = model.loss(model.image_tensor(frames), proprio, actions, is_pad, train_config.kl_weight)
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-        if i >= 2:
-            times.append(time.perf_counter() - t0)
-    model.eval()
-    return statistics.median(times) * 1e3
+    return train_step_ms(model, lambda: model.loss(model.image_tensor(frames), proprio, actions, is_pad,
+                                                   train_config.kl_weight)[0], steps, lr=train_config.lr)
 
 
 def main() -> None:

@@ -14,7 +14,8 @@ from pathlib import Path
 
 from insertbench.baselines.rl import cli as rl_cli
 from insertbench.policies.act import cli as act_cli
-from insertbench.policies.training_data import default_checkpoint_path, load_dataset_demos
+from insertbench.policies.training_data import (add_run_options, default_checkpoint_path, load_dataset_demos,
+                                                set_torch_threads)
 
 # The policy name on the command line -> the pose encoder it trains
 # (insertbench.baselines.spot.ENCODER for spot; written out here so that registering the
@@ -46,29 +47,19 @@ def _add_imitation_parser(trainers, policy: str) -> None:
     p.add_argument("--batch-size", type=int, default=80)
     p.add_argument("--lr", type=float, default=3e-4)
     p.add_argument("--n-action-steps", type=int, default=8, help="steps of each chunk executed (receding horizon)")
-    p.add_argument("--threads", type=int, default=1,
-                   help="torch threads: one cannot oversubscribe a shared machine, and runs on one are "
-                        "bit-identical (docs/policies.md)")
-    p.add_argument("--out", default=None, help="checkpoint path (.safetensors); default checkpoints/NAME.safetensors")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the killed run whose state (OUT.train-state.pt, written every 200 steps) is there")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_run_options(p)
     p.set_defaults(func=cmd_train)
 
 
 def cmd_train(args) -> int:
     try:
-        import torch
-
         from insertbench.policies.posedp.checkpoint import save_checkpoint
         from insertbench.policies.posedp.config import PoseDPConfig, TrainConfig
         from insertbench.policies.posedp.data import training_pairs
         from insertbench.policies.posedp.train import steps_for_epochs, train
     except ImportError as e:
         raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
-    if args.threads < 1:
-        raise SystemExit(f"--threads must be >= 1, got {args.threads}")
-    torch.set_num_threads(args.threads)
+    torch = set_torch_threads(args.threads)
     print(f"train {args.policy}: {torch.get_num_threads()} torch thread{'s' * (torch.get_num_threads() != 1)}",
           file=sys.stderr)
     demos, env_id = load_dataset_demos(args.dataset)

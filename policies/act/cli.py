@@ -7,6 +7,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from insertbench.policies.training_data import (add_run_options, default_checkpoint_path, load_dataset_demos,
+                                                set_torch_threads)
+
 
 def add_parser(trainers) -> None:
     p = trainers.add_parser("act", help="ACT (front + wrist images, CVAE transformer) on a demo dataset",
@@ -15,7 +18,8 @@ def add_parser(trainers) -> None:
     p.add_argument("--dataset", required=True,
                    help="demo dataset recorded with --obs images: a Minari id (e.g. "
                         "insertbench/usbc/scripted-images-n50-v1), folder or file")
-    p.add_argument("--steps", type=int, default=20000, help="optimiser steps")
+    p.add_argument("--steps", type=int, default=14000,
+                   help="optimiser steps (ACT's 2000 epochs of one random step per episode of 50, batch 8)")
     p.add_argument("--epochs", type=float, default=None, help="train this many epochs instead of --steps")
     p.add_argument("--size", choices=("cpu", "paper"), default="cpu", help="network size (docs/policies.md)")
     p.add_argument("--chunk-size", type=int, default=60, help="k: actions per chunk (60 = 2 s at 30 Hz)")
@@ -23,29 +27,19 @@ def add_parser(trainers) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--batch-size", type=int, default=8, help="ACT: 8")
     p.add_argument("--lr", type=float, default=1e-5, help="AdamW learning rate (ACT: 1e-5)")
-    p.add_argument("--threads", type=int, default=1, help="torch threads (runs on one are bit-identical)")
-    p.add_argument("--out", default=None, help="checkpoint path (.safetensors); default checkpoints/NAME.safetensors")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the killed run whose state (OUT.train-state.pt, written every 200 steps) is there")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_run_options(p)
     p.set_defaults(func=cmd_train_act)
 
 
 def cmd_train_act(args) -> int:
     try:
-        import torch
-
         from insertbench.policies.act.checkpoint import save_act_checkpoint
         from insertbench.policies.act.config import ACTConfig, ACTTrainConfig
         from insertbench.policies.act.train import train_act
         from insertbench.policies.posedp.train import steps_for_epochs
     except ImportError as e:
         raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
-    from insertbench.policies.training_data import default_checkpoint_path, load_dataset_demos
-
-    if args.threads < 1:
-        raise SystemExit(f"--threads must be >= 1, got {args.threads}")
-    torch.set_num_threads(args.threads)
+    torch = set_torch_threads(args.threads)
     demos, env_id = load_dataset_demos(args.dataset)
     try:
         config = ACTConfig.for_size(args.size, chunk_size=args.chunk_size)

@@ -84,7 +84,7 @@ class ACTConfig:
 
 @dataclass(frozen=True)
 class ACTTrainConfig:
-    steps: int = 20000
+    steps: int = 14000  # ACT: 2000 epochs of one random step per episode, 50 episodes, batch 8
     batch_size: int = 8  # ACT's
     lr: float = 1e-5  # ACT's (backbone and transformer alike)
     weight_decay: float = 1e-4  # ACT's

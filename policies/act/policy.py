@@ -25,7 +25,7 @@ from insertbench.policies.act.checkpoint import load_act_checkpoint
 from insertbench.policies.act.config import PROPRIO_KEY
 from insertbench.policies.act.model import ACTModel
 from insertbench.policies.act.train import ACTNormalizers
-from insertbench.policies.posedp.policy import PerTaskPolicy, load_per_task
+from insertbench.policies.posedp.policy import PerTaskPolicy, checkpoint_env_id, load_per_task, refuse_other_tasks
 
 
 class _Slot:
@@ -52,10 +52,7 @@ class ACTPolicy:
         self.reset_batch([task_info])
 
     def reset_batch(self, task_infos: list[TaskInfo]) -> None:
-        for task_info in task_infos:
-            if self.env_id is not None and task_info.env_id != self.env_id:
-                raise ValueError(f"this checkpoint was trained on {self.env_id}, not {task_info.env_id}: pass a "
-                                 f"folder with one checkpoint per task (docs/policies.md)")
+        refuse_other_tasks(self.env_id, task_infos)
         self.slots = [_Slot() for _ in task_infos]
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:
@@ -99,7 +96,7 @@ class ACTPolicy:
 
 def _load_one(path: Path, **overrides) -> ACTPolicy:
     model, normalizers, doc = load_act_checkpoint(path)
-    return ACTPolicy(model, normalizers, env_id=doc.get("training", {}).get("env_id"), **overrides)
+    return ACTPolicy(model, normalizers, env_id=checkpoint_env_id(doc), **overrides)
 
 
 def make_policy(checkpoint: str | None = None, temporal_ensemble: bool | None = None,

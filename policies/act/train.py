@@ -21,7 +21,7 @@ from insertbench.policies.act.config import ACTConfig, ACTTrainConfig
 from insertbench.policies.act.data import ACTSamples, MeanStd, act_samples
 from insertbench.policies.act.model import ACTModel
 # The training-state file format is PoseDP's (weights, optimiser, generator, losses, seconds).
-from insertbench.policies.posedp.train import _load_state, _save_state
+from insertbench.policies.posedp.train import _save_state, resume
 
 
 @dataclass
@@ -67,12 +67,7 @@ def train_act(demos: Sequence, config: ACTConfig, train_config: ACTTrainConfig, 
     losses = np.empty(train_config.steps)
     run = {"config": config.to_dict(), "train_config": train_config.to_dict(), "normalizer": normalizers.to_dict()}
     parts = {"model": model, "optimizer": optimizer}
-    first, seconds_before = 0, 0.0
-    if state_path is not None:
-        state_path = Path(state_path)
-        state_path.parent.mkdir(parents=True, exist_ok=True)  # fail now, not at the first save
-        if state_path.exists():
-            first, seconds_before = _load_state(state_path, run, parts, generator, losses)
+    state_path, first, seconds_before = resume(state_path, run, parts, generator, losses)
     start = time.perf_counter()
     bar = tqdm(range(first, train_config.steps), desc=desc, unit="step", disable=not progress,
                initial=first, total=train_config.steps)

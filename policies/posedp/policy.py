@@ -62,10 +62,7 @@ class PoseDiffusionPolicy:
         self.reset_batch([task_info])
 
     def reset_batch(self, task_infos: list[TaskInfo]) -> None:
-        for task_info in task_infos:
-            if self.env_id is not None and task_info.env_id != self.env_id:
-                raise ValueError(f"this checkpoint was trained on {self.env_id}, not {task_info.env_id}: pass a "
-                                 f"folder with one checkpoint per task (docs/policies.md)")
+        refuse_other_tasks(self.env_id, task_infos)
         self.episode_generators = [torch.Generator().manual_seed(t.seed) for t in task_infos]
         self.executor.reset(task_infos[0], n_slots=len(task_infos))
 
@@ -91,6 +88,15 @@ class PoseDiffusionPolicy:
             noise = self.model.start_noise(x.shape[0], self.generator if generators is None else generators)
             chunk = self._denoise(x, noise)
         return self.normalizer.unnormalize(chunk.double().numpy())
+
+
+def refuse_other_tasks(env_id: str | None, task_infos: list[TaskInfo]) -> None:
+    """ValueError for an episode of a task other than ``env_id``, the one a checkpoint was
+    trained on (None: any task)."""
+    for task_info in task_infos:
+        if env_id is not None and task_info.env_id != env_id:
+            raise ValueError(f"this checkpoint was trained on {env_id}, not {task_info.env_id}: pass a "
+                             f"folder with one checkpoint per task (docs/policies.md)")
 
 
 def checkpoint_env_id(doc: dict) -> str | None:

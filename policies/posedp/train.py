@@ -70,12 +70,7 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
     losses = np.empty(train_config.steps)
     run = {"config": config.to_dict(), "train_config": train_config.to_dict(), "normalizer": normalizer.to_dict()}
     parts = {"model": model, "optimizer": optimizer, "lr_schedule": lr_schedule, "ema": ema}
-    first, seconds_before = 0, 0.0
-    if state_path is not None:
-        state_path = Path(state_path)
-        state_path.parent.mkdir(parents=True, exist_ok=True)  # fail now, not at the first save
-        if state_path.exists():
-            first, seconds_before = _load_state(state_path, run, parts, generator, losses)
+    state_path, first, seconds_before = resume(state_path, run, parts, generator, losses)
     start = time.perf_counter()
     bar = tqdm(range(first, train_config.steps), desc=desc, unit="step", disable=not progress,
                initial=first, total=train_config.steps)
@@ -96,6 +91,19 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
     seconds = seconds_before + time.perf_counter() - start
     ema.copy_to(model.parameters())
     return TrainResult(model.eval(), normalizer, losses, seconds, n)
+
+
+def resume(state_path: str | Path | None, run: dict, parts: dict, generator: torch.Generator,
+           losses: np.ndarray) -> tuple[Path | None, int, float]:
+    """-> (the state file, its folder made; the next step; the seconds so far): ``parts``, the
+    generator and the losses restored from the file where there is one, else (.., 0, 0.0)."""
+    if state_path is None:
+        return None, 0, 0.0
+    state_path = Path(state_path)
+    state_path.parent.mkdir(parents=True, exist_ok=True)  # fail now, not at the first save
+    if not state_path.exists():
+        return state_path, 0, 0.0
+    return state_path, *_load_state(state_path, run, parts, generator, losses)
 
 
 def _save_state(path: Path, run: dict, parts: dict, generator: torch.Generator, losses: np.ndarray,

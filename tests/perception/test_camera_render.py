@@ -10,17 +10,7 @@ from insertbench.env import IMAGE_SIZE
 from insertbench.perception.visibility import RENDERED_GROUPS
 from insertbench.sim.camera import camera_pose_cv, intrinsics
 from insertbench.sim.scene import SOURCE_BODIES
-
-ENV_ID = "InsertBench/MetalPart-0.08mm-v1"
-
-
-def make(env_id=ENV_ID, **kwargs):
-    env = gym.make(env_id, **kwargs).unwrapped
-    try:
-        obs, info = env.reset(seed=0)
-    except Exception as exc:  # no offscreen GL here
-        pytest.skip(f"offscreen rendering unavailable ({exc})")
-    return env, obs, info
+from perception_helpers import ENV_ID, make
 
 
 def test_images_modes_add_both_cameras_at_the_default_size():

@@ -13,17 +13,7 @@ from insertbench.perception import PROFILES
 from insertbench.perception.crop import crop_intrinsics
 from insertbench.perception.visibility import RENDERED_GROUPS
 from insertbench.sim.camera import camera_pose_cv, intrinsics
-
-ENV_ID = "InsertBench/MetalPart-0.08mm-v1"
-
-
-def make(env_id=ENV_ID, **kwargs):
-    env = gym.make(env_id, **kwargs).unwrapped
-    try:
-        obs, info = env.reset(seed=0)
-    except Exception as exc:  # no offscreen GL here
-        pytest.skip(f"offscreen rendering unavailable ({exc})")
-    return env, obs, info
+from perception_helpers import ENV_ID, make
 
 
 def project(env, info, points_obj, T_b_o):

@@ -97,7 +97,9 @@ class ACTModel(nn.Module):
         expected = (len(self.config.cameras), *self.config.image_hw, 3)
         if tuple(frames.shape[1:]) != expected:
             raise ValueError(f"frames must be (B, {', '.join(map(str, expected))}) uint8, got {tuple(frames.shape)}")
-        x = frames.permute(0, 1, 4, 2, 3).float() / 255.0
+        # Contiguous NCHW: convolving the permuted (channels-last) view corrupted the heap in the
+        # backward pass of torch 2.13 on the CPU (double free; seen with the tiny test widths).
+        x = frames.permute(0, 1, 4, 2, 3).contiguous().float() / 255.0
         return (x - self.image_mean) / self.image_std
 
     def encode_style(self, proprio: torch.Tensor, actions: torch.Tensor, is_pad: torch.Tensor):

@@ -37,7 +37,17 @@ def test_demos_without_the_frames_are_refused():
         act_samples([synthetic_demo(5, hw=(48, 64))], tiny_config())
 
 
-def test_training_is_seeded_and_resumes_bit_identically(tmp_path):
+@pytest.fixture
+def deterministic_torch():
+    threads, was = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    torch.set_num_threads(1)
+    torch.use_deterministic_algorithms(True)
+    yield
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(was)
+
+
+def test_training_is_seeded_and_resumes_bit_identically(tmp_path, deterministic_torch):
     demos = [synthetic_demo(20)]
     runs = [train_act(demos, tiny_config(), ACTTrainConfig(steps=3, batch_size=4, seed=s), progress=False)
             for s in (0, 0, 1)]
@@ -55,7 +65,7 @@ def test_training_is_seeded_and_resumes_bit_identically(tmp_path):
     assert np.array_equal(resumed.losses, runs[0].losses)
 
 
-def test_a_short_fit_on_one_demo_lowers_the_loss(images_demo):
+def test_a_short_fit_on_one_demo_lowers_the_loss(images_demo, deterministic_torch):
     result = train_act([images_demo], tiny_config(), ACTTrainConfig(steps=150, batch_size=8, lr=1e-3),
                        progress=False)
     first, last = result.losses[:10].mean(), result.losses[-10:].mean()

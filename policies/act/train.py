@@ -1,7 +1,8 @@
 """Train ACT on demonstrations: AdamW (ACT's lr 1e-5, weight decay 1e-4, batch 8), a
 constant learning rate as ACT's, the loss L1 + 10 KL.
 
-Seeded: the initial weights, the batches, dropout and the CVAE's noise come from ``seed``;
+Seeded: the initial weights, the batches, dropout and the CVAE's noise come from ``seed``
+(dropout through torch's global generator, reseeded from the run's own every step);
 with torch's deterministic algorithms on one thread the parameters are bit-identical
 between runs. Restartable as PoseDP's training (``state_path``, insertbench.policies.posedp.train).
 """
@@ -60,8 +61,8 @@ def train_act(demos: Sequence, config: ACTConfig, train_config: ACTTrainConfig, 
     samples = act_samples(demos, config)
     normalizers = ACTNormalizers(MeanStd.fit(samples.proprio), MeanStd.fit(samples.actions))
     n = len(samples)
-    torch.manual_seed(train_config.seed)  # the initial weights and dropout
-    generator = torch.Generator().manual_seed(train_config.seed)  # batches and the CVAE's noise
+    torch.manual_seed(train_config.seed)  # the initial weights
+    generator = torch.Generator().manual_seed(train_config.seed)  # batches, the CVAE's noise, dropout's seeds
     model = ACTModel(config).train()
     optimizer = torch.optim.AdamW(model.parameters(), lr=train_config.lr, weight_decay=train_config.weight_decay)
     losses = np.empty(train_config.steps)
@@ -73,6 +74,9 @@ def train_act(demos: Sequence, config: ACTConfig, train_config: ACTTrainConfig, 
                initial=first, total=train_config.steps)
     for step in bar:
         idx = torch.randint(0, n, (train_config.batch_size,), generator=generator).numpy()
+        # Dropout draws from torch's global generator: seeded from ours every step, so that a
+        # resumed run (ours restored from the state file) draws the same masks.
+        torch.manual_seed(int(torch.randint(0, 2**62, (1,), generator=generator)))
         frames, proprio, actions, is_pad = batch_tensors(samples, idx, config, normalizers)
         loss, _ = model.loss(model.image_tensor(frames), proprio, actions, is_pad, train_config.kl_weight, generator)
         optimizer.zero_grad(set_to_none=True)

@@ -10,7 +10,7 @@ from insertbench.env import IMAGE_SIZE
 from insertbench.perception.visibility import RENDERED_GROUPS
 from insertbench.sim.camera import camera_pose_cv, intrinsics
 from insertbench.sim.scene import SOURCE_BODIES
-from perception_helpers import ENV_ID, make
+from perception_helpers import ENV_ID, make, ray_depths
 
 
 def test_images_modes_add_both_cameras_at_the_default_size():
@@ -40,16 +40,8 @@ def test_depth_is_the_distance_a_ray_through_each_pixel_centre_travels(camera):
     env, obs, _ = make(pose_noise="none", obs_mode="images+depth", image_size=(W, H))
     cam = {"front": env.ids.camera, "wrist": env.ids.wrist_camera}[camera]
     K = intrinsics(env.model, cam, W, H)
-    T_b_c = camera_pose_cv(env.model, env.data, cam)
-    v, u = np.mgrid[0:H:4, 0:W:4].reshape(2, -1)
-    rays_c = np.stack([(u + 0.5 - K[0, 2]) / K[0, 0], (v + 0.5 - K[1, 2]) / K[1, 1], np.ones(len(u))], axis=1)
-    rays_w = rays_c @ T_b_c[:3, :3].T
-    lengths = np.linalg.norm(rays_w, axis=1)
-    geom, dist = np.zeros(len(u), np.int32), np.zeros(len(u))
-    mujoco.mj_multiRay(env.model, env.data, T_b_c[:3, 3], (rays_w / lengths[:, None]).ravel(), RENDERED_GROUPS, 1,
-                       -1, geom, dist, None, len(u), 10.0)
-    hit = geom >= 0
-    error = obs[f"{camera}_depth"][v, u][hit] - (dist / lengths)[hit]
+    v, u, hit, depth = ray_depths(env, cam, K, W, H)
+    error = obs[f"{camera}_depth"][v, u][hit] - depth[hit]
     assert hit.mean() > 0.5  # the front view's top rows look past the table
     assert np.all(obs[f"{camera}_depth"][v, u][~hit] > 5.0)  # nothing there: the far plane
     assert np.median(np.abs(error)) < 1e-5 and np.mean(np.abs(error) < 1e-4) > 0.95, np.percentile(error, [5, 50, 95])

@@ -11,9 +11,8 @@ import insertbench  # noqa: F401
 from insertbench import se3
 from insertbench.perception import PROFILES
 from insertbench.perception.crop import crop_intrinsics
-from insertbench.perception.visibility import RENDERED_GROUPS
-from insertbench.sim.camera import camera_pose_cv, intrinsics
-from perception_helpers import ENV_ID, make
+from insertbench.sim.camera import intrinsics
+from perception_helpers import ENV_ID, make, ray_depths
 
 
 def project(env, info, points_obj, T_b_o):
@@ -50,16 +49,8 @@ def test_depth_is_the_distance_a_ray_through_each_pixel_centre_travels(env_id):
     through its centre. A multisampled depth buffer would read 0.7-0.9 mm short."""
     env, obs, info = make(env_id, pose_noise="none", obs_mode="pose+rgbd")
     K = crop_intrinsics(intrinsics(env.model, env.ids.camera, 640, 480), obs["crop_box"], 96)
-    T_b_c = camera_pose_cv(env.model, env.data, env.ids.camera)
-    v, u = np.mgrid[0:96:4, 0:96:4].reshape(2, -1)
-    rays_c = np.stack([(u + 0.5 - K[0, 2]) / K[0, 0], (v + 0.5 - K[1, 2]) / K[1, 1], np.ones(len(u))], axis=1)
-    rays_w = rays_c @ T_b_c[:3, :3].T
-    lengths = np.linalg.norm(rays_w, axis=1)
-    geom, dist = np.zeros(len(u), np.int32), np.zeros(len(u))
-    mujoco.mj_multiRay(env.model, env.data, T_b_c[:3, 3], (rays_w / lengths[:, None]).ravel(), RENDERED_GROUPS, 1,
-                       -1, geom, dist, None, len(u), 10.0)
-    hit = geom >= 0
-    error = obs["depth"][v, u][hit] - (dist / lengths)[hit]  # distance along the ray -> along the optical axis
+    v, u, hit, depth = ray_depths(env, env.ids.camera, K, 96, 96)
+    error = obs["depth"][v, u][hit] - depth[hit]
     assert hit.mean() > 0.9
     assert np.median(np.abs(error)) < 1e-5 and np.mean(np.abs(error) < 1e-4) > 0.95, np.percentile(error, [5, 50, 95])
 

@@ -4,6 +4,7 @@ tests check that the network, the sampler and the executor reproduce a demonstra
 which the estimator's noise in the labels would blur by design."""
 
 import pytest
+import torch
 
 from insertbench.demos import DemoConfig, generate_demos
 
@@ -28,3 +29,14 @@ def demo_dataset(expert_demo, tmp_path_factory):
         mp.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari")))
         ds_id = save_dataset(Generated(DEMO_CONFIG, [expert_demo])).id
         return str(minari.storage.get_dataset_path(ds_id))
+
+
+@pytest.fixture
+def deterministic_torch():
+    """One thread and torch's deterministic algorithms, for the bit-identical training tests."""
+    threads, was = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    torch.set_num_threads(1)
+    torch.use_deterministic_algorithms(True)
+    yield
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(was)

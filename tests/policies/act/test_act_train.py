@@ -37,16 +37,6 @@ def test_demos_without_the_frames_are_refused():
         act_samples([synthetic_demo(5, hw=(48, 64))], tiny_config())
 
 
-@pytest.fixture
-def deterministic_torch():
-    threads, was = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
-    torch.set_num_threads(1)
-    torch.use_deterministic_algorithms(True)
-    yield
-    torch.set_num_threads(threads)
-    torch.use_deterministic_algorithms(was)
-
-
 def test_training_is_seeded_and_resumes_bit_identically(tmp_path, deterministic_torch):
     demos = [synthetic_demo(20)]
     runs = [train_act(demos, tiny_config(), ACTTrainConfig(steps=3, batch_size=4, seed=s), progress=False)

@@ -40,16 +40,6 @@ def quick(expert_demo):
     return train([expert_demo], PoseDPConfig.for_size("cpu"), QUICK, progress=False)
 
 
-@pytest.fixture
-def deterministic_torch():
-    threads, was = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
-    torch.set_num_threads(1)
-    torch.use_deterministic_algorithms(True)
-    yield
-    torch.set_num_threads(threads)
-    torch.use_deterministic_algorithms(was)
-
-
 def test_training_pairs_are_the_observed_pose_and_its_label(expert_demo):
     obs, chunks = training_pairs([expert_demo, expert_demo], horizon=20)
     T = expert_demo.n_steps

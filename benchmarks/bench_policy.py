@@ -1,10 +1,13 @@
-"""Cost of the pose diffusion policies (prints numbers; no pass/fail): milliseconds per
+"""Cost of the learned policies (prints numbers; no pass/fail): milliseconds per
 predicted chunk at batch 1 (10 DDIM steps, normalisation included: what ``act`` pays when
 it predicts; for RPDP also turning the crop into the encoder's input), and optionally per
-training step, for PoseDP, the SPOT-style baseline, RPDP and RPDP w/ Cat at both sizes, on 1
+training step, for PoseDP, the SPOT-style baseline, RPDP, RPDP w/ Cat and ACT at both sizes, on 1
 and 2 torch threads, and RPDP's ratio to PoseDP measured in the same run (the policies of a row are timed in turn, call by call, so that
 all see the same machine). Targets: PoseDP
 ``cpu`` <= 25 ms per chunk; RPDP ``cpu`` <= 2 x PoseDP ``cpu`` (the paper's 140 / 70 ms).
+ACT predicts a chunk every step (temporal ensembling): its row is one ``act`` call on two
+128 x 96 frames (the backbone on both cameras, the transformer, the ensemble), and its
+training step is at ACT's batch of 8 (``--act-train-batch``).
 
 With ``--onnx``, PoseDP's sampler on torch against ONNX Runtime (CPU execution provider,
 policies/posedp/onnx_sampler.py) at batch 1 and 8 (``--batches``), timed alternately call
@@ -15,7 +18,7 @@ batch 8.
 The weights are freshly initialised: the cost does not depend on their values.
 
     python benchmarks/bench_policy.py [--repeats 30] [--train-batch 80] [--train-steps 0]
-        [--policies posedp,spot,rpdp,rpdp-cat] [--sizes cpu,paper]
+        [--policies posedp,spot,rpdp,rpdp-cat,act] [--sizes cpu,paper]
     python benchmarks/bench_policy.py --onnx [--sizes cpu,paper] [--batches 1,8] [--threads 1,2]
 """
 
@@ -83,6 +86,18 @@ def ms_per_chunk(built: dict, repeats: int) -> dict:
     return {name: statistics.median(t) * 1e3 for name, t in times.items()}
 
 
+def median_ms(call, repeats: int, warmup: int = 3) -> float:
+    """Median wall-clock milliseconds of ``call()`` over ``repeats`` calls after ``warmup``."""
+    for _ in range(warmup):
+        call()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        call()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times) * 1e3
+
+
 def onnx_against_torch(sizes: list[str], batches: list[int], threads: list[int], repeats: int) -> None:
     """Rows of ms per call and per episode-chunk, torch and ONNX Runtime, and max |difference| (m / R6D)."""
     normalizer = PoseNormalizer((-0.01, -0.01, -0.015), (0.01, 0.01, 0.06))
@@ -138,15 +153,70 @@ def ms_per_train_step(built: dict, batch: int, steps: int) -> dict:
     return {name: statistics.median(t) * 1e3 for name, t in times.items()}
 
 
+def train_step_ms(model: torch.nn.Module, loss_fn, steps: int, lr: float) -> float:
+    """Median ms of an AdamW step on ``loss_fn()`` (the model in training mode, 2 warm-up steps)."""
+    model.train()
+    opt = torch.optim.AdamW(model.parameters(), lr=lr)
+
+    def step():
+        loss = loss_fn()
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+
+    ms = median_ms(step, steps, warmup=2)
+    model.eval()
+    return ms
+
+
+def act_rows(threads: list[int], repeats: int, train_batch: int, train_steps: int) -> None:
+    """ACT at both sizes: ms per ``act`` call (a chunk predicted and ensembled), and per training step."""
+    from insertbench.harness.protocol import TaskInfo
+    from insertbench.policies.act.config import ACTConfig, ACTTrainConfig
+    from insertbench.policies.act.data import MeanStd
+    from insertbench.policies.act.model import ACTModel
+    from insertbench.policies.act.policy import ACTPolicy
+    from insertbench.policies.act.train import ACTNormalizers
+
+    rng = np.random.default_rng(0)
+    pose = np.array([0.3, 0.0, 0.1, 1, 0, 0, 0, -1, 0], dtype=float)
+    norm = MeanStd(pose, np.full(9, 0.01))
+    for size in ("cpu", "paper"):
+        torch.manual_seed(0)
+        model = ACTModel(ACTConfig.for_size(size)).eval()
+        n_params = sum(p.numel() for p in model.parameters()) / 1e6
+        policy = ACTPolicy(model, ACTNormalizers(norm, norm))
+        H, W = model.config.image_hw
+        obs = {"front_rgb": rng.integers(0, 256, (H, W, 3), dtype=np.uint8),
+               "wrist_rgb": rng.integers(0, 256, (H, W, 3), dtype=np.uint8), "ee_pose": pose}
+        for n_threads in threads:
+            torch.set_num_threads(n_threads)
+            policy.reset(TaskInfo("InsertBench/USBC-v1", "id", 30.0, "images", None, 0))
+            ms = median_ms(lambda: policy.act(obs), repeats)
+            row = f"{'act':7s} {size:6s} {n_params:8.2f} {n_threads:7d} {ms:9.1f}"
+            if train_steps:
+                row += f" {act_ms_per_train_step(model, ACTTrainConfig(batch_size=train_batch), train_steps):22.0f}"
+            print(row, flush=True)
+
+
+def act_ms_per_train_step(model, train_config, steps: int) -> float:
+    b, k = train_config.batch_size, model.config.chunk_size
+    frames = torch.randint(0, 256, (b, len(model.config.cameras), *model.config.image_hw, 3), dtype=torch.uint8)
+    proprio, actions, is_pad = torch.randn(b, 9), torch.randn(b, k, 9), torch.zeros(b, k, dtype=torch.bool)
+    return train_step_ms(model, lambda: model.loss(model.image_tensor(frames), proprio, actions, is_pad,
+                                                   train_config.kl_weight)[0], steps, lr=train_config.lr)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeats", type=int, default=30, help="chunks timed per row (median reported)")
     parser.add_argument("--train-batch", type=int, default=80)
     parser.add_argument("--train-steps", type=int, default=0, help="training steps timed per row (0: skip)")
     parser.add_argument("--threads", default="1,2")
+    parser.add_argument("--act-train-batch", type=int, default=8, help="ACT's training batch (ACT: 8)")
     parser.add_argument("--onnx", action="store_true", help="torch against ONNX Runtime for PoseDP's sampler")
     parser.add_argument("--sizes", default=None, help="comma-separated sizes (default cpu,paper; with --onnx cpu)")
-    parser.add_argument("--policies", default=",".join(POLICIES), help="comma-separated policies")
+    parser.add_argument("--policies", default=",".join([*POLICIES, "act"]), help="comma-separated policies")
     parser.add_argument("--batches", default="1,8", help="with --onnx: comma-separated batch sizes")
     args = parser.parse_args()
     if args.onnx:
@@ -156,10 +226,14 @@ def main() -> None:
     normalizer = PoseNormalizer((-0.01, -0.01, -0.015), (0.01, 0.01, 0.06))
     print(f"{'policy':8s} {'size':6s} {'params M':>8s} {'threads':>7s} {'ms/chunk':>9s}"
           + (f" {'ms/train step (b' + str(args.train_batch) + ')':>22s}" if args.train_steps else ""))
+    chosen = args.policies.split(",")
+    unknown = set(chosen) - {*POLICIES, "act"}
+    if unknown:
+        parser.error(f"unknown policies {sorted(unknown)}")
     ms, ms_train = {}, {}
     for size in (args.sizes or "cpu,paper").split(","):
         built = {}
-        for name in args.policies.split(","):
+        for name in (n for n in chosen if n != "act"):
             torch.manual_seed(0)
             built[name] = build(name, size, normalizer)
         for threads in (int(t) for t in args.threads.split(",")):
@@ -180,6 +254,8 @@ def main() -> None:
             if (name, size, threads) in ms_train:
                 line += f", training step {ms_train[name, size, threads] / ms_train['posedp', size, threads]:.2f}x"
             print(line)
+    if "act" in chosen:
+        act_rows([int(t) for t in args.threads.split(",")], args.repeats, args.act_train_batch, args.train_steps)
 
 
 if __name__ == "__main__":

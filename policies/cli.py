@@ -1,8 +1,9 @@
-"""``insertbench train posedp|spot|rpdp|rpdp-cat|sac|ppo`` and ``insertbench pretrain rgbd-encoder``: the subcommands, found by insertbench/cli.py through the
+"""``insertbench train posedp|spot|rpdp|rpdp-cat|act|sac|ppo`` and ``insertbench pretrain rgbd-encoder``: the subcommands, found by insertbench/cli.py through the
 ``insertbench.commands`` entry point (pyproject.toml).
 
 Torch is imported only when a training runs, so ``insertbench`` works without the
-``policy`` extra. ``sac`` and ``ppo`` are insertbench.baselines.rl's (the ``rl`` extra).
+``policy`` extra. ``act`` is insertbench.policies.act's; ``sac`` and ``ppo`` are
+insertbench.baselines.rl's (the ``rl`` extra).
 """
 
 from __future__ import annotations
@@ -13,7 +14,9 @@ from pathlib import Path
 
 from insertbench.baselines.rl import cli as rl_cli
 from insertbench.policies import rpdp_cli
-from insertbench.policies.training_runs import load_dataset_demos, report_training, training_record, training_run
+from insertbench.policies.act import cli as act_cli
+from insertbench.policies.training_runs import (add_run_options, load_dataset_demos, report_training, set_torch_threads,
+                                                training_record, training_run)
 
 # The policy name on the command line -> the pose encoder it trains
 # (insertbench.baselines.spot.ENCODER for spot; written out here so that registering the
@@ -24,15 +27,17 @@ RPDP_FUSIONS = {"rpdp": "prgf", "rpdp-cat": "cat"}
 
 
 def add_parsers(subparsers) -> None:
-    train = subparsers.add_parser("train", help="train PoseDP, the SPOT-style baseline or RPDP on a demo dataset, "
-                                                "or SAC or PPO on a task")
-    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,rpdp,rpdp-cat,sac,ppo}")
+    train = subparsers.add_parser("train", help="train PoseDP, the SPOT-style baseline, RPDP or ACT on a demo "
+                                                "dataset, or SAC or PPO on a task")
+    trainers = train.add_subparsers(dest="policy", required=True,
+                                    metavar="{posedp,spot,rpdp,rpdp-cat,act,sac,ppo}")
     for policy in sorted(TRAINABLE):
         _add_imitation_parser(trainers, policy, f"{policy} ({TRAINABLE[policy]} pose encoder) on a demo dataset")
     for policy, fusion in RPDP_FUSIONS.items():
         p = _add_imitation_parser(trainers, policy, f"{policy} ({fusion} fusion of pose and RGBD) on a pose+rgbd "
                                                     "demo dataset", func=rpdp_cli.cmd_train)
         rpdp_cli.add_train_arguments(p)
+    act_cli.add_parser(trainers)  # act: insertbench.policies.act
     rl_cli.add_parsers(trainers)  # sac, ppo: insertbench.baselines.rl
     rpdp_cli.add_pretrain_parser(subparsers)  # pretrain rgbd-encoder
     rpdp_cli.add_plot_parser(subparsers)  # plot gates
@@ -52,30 +57,20 @@ def _add_imitation_parser(trainers, policy: str, help: str, func=None) -> argpar
     p.add_argument("--batch-size", type=int, default=80)
     p.add_argument("--lr", type=float, default=3e-4)
     p.add_argument("--n-action-steps", type=int, default=8, help="steps of each chunk executed (receding horizon)")
-    p.add_argument("--threads", type=int, default=1,
-                   help="torch threads: one cannot oversubscribe a shared machine, and runs on one are "
-                        "bit-identical (docs/policies.md)")
-    p.add_argument("--out", default=None, help="checkpoint path (.safetensors); default checkpoints/NAME.safetensors")
-    p.add_argument("--resume", action="store_true",
-                   help="continue the killed run whose state (OUT.train-state.pt, written every 200 steps) is there")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_run_options(p)
     p.set_defaults(func=func or cmd_train)
     return p
 
 
 def cmd_train(args) -> int:
     try:
-        import torch
-
         from insertbench.policies.posedp.checkpoint import save_checkpoint
         from insertbench.policies.posedp.config import PoseDPConfig
         from insertbench.policies.posedp.data import training_pairs
         from insertbench.policies.posedp.train import train
     except ImportError as e:
         raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
-    if args.threads < 1:
-        raise SystemExit(f"--threads must be >= 1, got {args.threads}")
-    torch.set_num_threads(args.threads)
+    torch = set_torch_threads(args.threads)
     print(f"train {args.policy}: {torch.get_num_threads()} torch thread{'s' * (torch.get_num_threads() != 1)}",
           file=sys.stderr)
     demos, env_id = load_dataset_demos(args.dataset)

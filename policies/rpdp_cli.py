@@ -7,6 +7,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from insertbench.policies.training_runs import set_torch_threads
+
 
 def default_encoder_path(size: str) -> Path:
     """Where ``insertbench pretrain rgbd-encoder`` writes, and RPDP's training reads by default."""
@@ -80,19 +82,8 @@ def cmd_plot_gates(args) -> int:
     return 0
 
 
-def _torch(threads: int):
-    try:
-        import torch
-    except ImportError as e:
-        raise SystemExit(f"this needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
-    if threads < 1:
-        raise SystemExit(f"--threads must be >= 1, got {threads}")
-    torch.set_num_threads(threads)
-    return torch
-
-
 def cmd_pretrain(args) -> int:
-    _torch(args.threads)
+    set_torch_threads(args.threads)
     from insertbench.policies.rpdp.config import RPDPConfig
     from insertbench.policies.rpdp.pretrain import PretrainConfig, pretrain, save_encoder
     from insertbench.tasks import resolve_tasks
@@ -114,7 +105,7 @@ def cmd_pretrain(args) -> int:
 
 
 def cmd_train(args) -> int:
-    torch = _torch(args.threads)
+    torch = set_torch_threads(args.threads)
     import gymnasium as gym
 
     import insertbench  # noqa: F401  (registers the ids)

@@ -1,5 +1,5 @@
-"""What the imitation trainers' commands share (``insertbench train posedp|spot|rpdp|rpdp-cat``,
-policies/cli.py and policies/rpdp_cli.py): reading the dataset, the training config and
+"""What the imitation trainers' commands share (``insertbench train posedp|spot|rpdp|rpdp-cat|act``,
+policies/cli.py, policies/rpdp_cli.py and policies/act/cli.py): reading the dataset, the training config and
 paths from the command line, and the ``training`` record a checkpoint keeps. No torch."""
 
 from __future__ import annotations
@@ -28,6 +28,30 @@ def load_dataset_demos(dataset: str) -> tuple[list, str]:
     if not demos:
         raise SystemExit(f"dataset {dataset!r} holds no demonstrations")
     return demos, env_id
+
+
+def add_run_options(p) -> None:
+    """The options of every imitation training: threads, output, resuming, progress."""
+    p.add_argument("--threads", type=int, default=1,
+                   help="torch threads: one cannot oversubscribe a shared machine, and runs on one are "
+                        "bit-identical (docs/policies.md)")
+    p.add_argument("--out", default=None, help="checkpoint path (.safetensors); default checkpoints/NAME.safetensors")
+    p.add_argument("--resume", action="store_true",
+                   help="continue the killed run whose state (OUT.train-state.pt, written every 200 steps) is there")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def set_torch_threads(threads: int):
+    """Torch on ``threads`` threads (SystemExit below 1 or without torch); -> the torch module."""
+    try:
+        import torch
+    except ImportError as e:
+        raise SystemExit(f"this needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
+
+    if threads < 1:
+        raise SystemExit(f"--threads must be >= 1, got {threads}")
+    torch.set_num_threads(threads)
+    return torch
 
 
 def training_run(args, n_samples) -> tuple:

@@ -44,7 +44,7 @@ def test_harness_doc_lists_every_eval_option_and_reference_policy():
         assert documented == options - {"--help", "--quiet"}, command
     policies = set(re.findall(r"^\| `([a-z-]+)` \| (?:yes|no) \|", text, flags=re.M))
     # The learned ones: docs/policies.md, rl.md.
-    assert policies == set(declared_policy_entry_points()) - {"posedp", "spot", "rpdp", "rpdp-cat", "sb3"}
+    assert policies == set(declared_policy_entry_points()) - {"posedp", "spot", "rpdp", "rpdp-cat", "act", "sb3"}
     for split, base in PUBLIC_BASE.items():
         assert f"{split}: {base:,}".replace(",", " ") in text.replace("\n  ", " ")
     for cls in FAILURE_CLASSES:

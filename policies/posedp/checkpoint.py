@@ -12,6 +12,7 @@ import json
 import os
 from pathlib import Path
 
+import torch
 from safetensors import SafetensorError, safe_open
 from safetensors.torch import save_file
 
@@ -23,9 +24,11 @@ FORMAT = "insertbench.pose_diffusion/1"
 
 
 def save_checkpoint(path: str | Path, model: PoseDiffusionModel, normalizer: PoseNormalizer,
-                    training: dict | None = None) -> Path:
-    """Write ``path`` (.safetensors) and its ``.json`` twin; returns ``path``."""
-    doc = {"format": FORMAT, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
+                    training: dict | None = None, format: str = FORMAT) -> Path:
+    """Write ``path`` (.safetensors) and its ``.json`` twin; returns ``path``. ``format``
+    names the kind of model (other policies' checkpoints, e.g. insertbench.policies.rise,
+    store their own config and normaliser the same way under their own format)."""
+    doc = {"format": format, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
            "training": training or {}}
     return write_checkpoint(path, model.state_dict(), doc)
 
@@ -47,8 +50,8 @@ def write_checkpoint(path: str | Path, tensors: dict, doc: dict) -> Path:
     return path
 
 
-def read_document(path: str | Path, expected_format: str = FORMAT) -> dict:
-    """The JSON document of a checkpoint (config, normaliser, training)."""
+def read_document(path: str | Path, format: str = FORMAT) -> dict:
+    """The JSON document of a checkpoint (config, normaliser, training) of the kind ``format``."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
@@ -61,8 +64,8 @@ def read_document(path: str | Path, expected_format: str = FORMAT) -> dict:
     if "insertbench" not in meta:
         raise ValueError(f"{path} is a safetensors file without an insertbench config: not an insertbench checkpoint")
     doc = json.loads(meta["insertbench"])
-    if doc.get("format") != expected_format:
-        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {expected_format!r}")
+    if doc.get("format") != format:
+        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {format!r}")
     return doc
 
 
@@ -71,9 +74,14 @@ def read_tensors(path: str | Path) -> dict:
         return {k: f.get_tensor(k) for k in f.keys()}
 
 
+def load_weights(path: str | Path, model: torch.nn.Module) -> torch.nn.Module:
+    """``model`` with the checkpoint's weights (strict: every tensor, no other), in eval mode."""
+    model.load_state_dict(read_tensors(path), strict=True)
+    return model.eval()
+
+
 def load_checkpoint(path: str | Path) -> tuple[PoseDiffusionModel, PoseNormalizer, dict]:
     """-> (model in eval mode, normaliser, the JSON document)."""
     doc = read_document(path)
-    model = PoseDiffusionModel(PoseDPConfig.from_dict(doc["config"]))
-    model.load_state_dict(read_tensors(path), strict=True)
-    return model.eval(), PoseNormalizer.from_dict(doc["normalizer"]), doc
+    model = load_weights(path, PoseDiffusionModel(PoseDPConfig.from_dict(doc["config"])))
+    return model, PoseNormalizer.from_dict(doc["normalizer"]), doc

@@ -11,6 +11,7 @@ of all the slots that need one in one U-Net call, each from its own generator's 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -62,10 +63,7 @@ class PoseDiffusionPolicy:
         self.reset_batch([task_info])
 
     def reset_batch(self, task_infos: list[TaskInfo]) -> None:
-        for task_info in task_infos:
-            if self.env_id is not None and task_info.env_id != self.env_id:
-                raise ValueError(f"this checkpoint was trained on {self.env_id}, not {task_info.env_id}: pass a "
-                                 f"folder with one checkpoint per task (docs/policies.md)")
+        refuse_other_tasks(self.env_id, task_infos)
         self.episode_generators = [torch.Generator().manual_seed(t.seed) for t in task_infos]
         self.executor.reset(task_infos[0], n_slots=len(task_infos))
 
@@ -100,6 +98,15 @@ class PoseDiffusionPolicy:
         (B, 9) relative poses. A policy that sees more overrides it (insertbench.policies.rpdp)."""
         rel_poses = np.stack([np.asarray(obs["rel_pose"], dtype=float) for obs in observations])
         return torch.as_tensor(self.normalizer.normalize(rel_poses), dtype=torch.float32)
+
+
+def refuse_other_tasks(env_id: str | None, task_infos: list[TaskInfo]) -> None:
+    """ValueError for an episode of a task other than ``env_id``, the one a checkpoint was
+    trained on (None: any task)."""
+    for task_info in task_infos:
+        if env_id is not None and task_info.env_id != env_id:
+            raise ValueError(f"this checkpoint was trained on {env_id}, not {task_info.env_id}: pass a "
+                             f"folder with one checkpoint per task (docs/policies.md)")
 
 
 def checkpoint_env_id(doc: dict) -> str | None:
@@ -212,19 +219,23 @@ def load_file_or_folder(checkpoint: str | None, load_one, what: str, trained_by:
         raise ValueError(f"{what} needs a trained checkpoint: pass --checkpoint FILE.safetensors "
                          f"or a folder of them (made by `insertbench train {trained_by} ...`)")
     path = Path(checkpoint)
-    if not path.is_dir():
-        return load_one(path)
-    policies: dict[str, PoseDiffusionPolicy] = {}
-    for file in sorted(path.glob("*.safetensors")):
+    return load_one(path) if not path.is_dir() else load_per_task(path, load_one)
+
+
+def load_per_task(folder: Path, load_one) -> PerTaskPolicy:
+    """Every ``*.safetensors`` of ``folder`` through ``load_one(file)`` (a policy with the
+    ``env_id`` it was trained on) -> one model per task; two files for one task are refused."""
+    policies = {}
+    for file in sorted(folder.glob("*.safetensors")):
         policy = load_one(file)
         if policy.env_id is None:
             raise ValueError(f"{file} does not say which task it was trained on (training.env_id)")
         if policy.env_id in policies:
-            raise ValueError(f"{path} holds two checkpoints trained on {policy.env_id}")
+            raise ValueError(f"{folder} holds two checkpoints trained on {policy.env_id}")
         policies[policy.env_id] = policy
     if not policies:
-        raise FileNotFoundError(f"no .safetensors checkpoints in {path}")
-    return PerTaskPolicy(policies, str(path))
+        raise FileNotFoundError(f"no .safetensors checkpoints in {folder}")
+    return PerTaskPolicy(policies, str(folder))
 
 
 def make_policy(checkpoint: str | None = None, n_action_steps: int | None = None,

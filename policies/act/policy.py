@@ -25,7 +25,8 @@ from insertbench.policies.act.checkpoint import load_act_checkpoint
 from insertbench.policies.act.config import PROPRIO_KEY
 from insertbench.policies.act.model import ACTModel
 from insertbench.policies.act.train import ACTNormalizers
-from insertbench.policies.posedp.policy import PerTaskPolicy, checkpoint_env_id, load_per_task, refuse_other_tasks
+from insertbench.policies.posedp.policy import (PerTaskPolicy, checkpoint_env_id, load_file_or_folder, refuse_other_tasks,
+                                               training_record)
 
 
 class _Slot:
@@ -46,6 +47,7 @@ class ACTPolicy:
         self.config = dataclasses.replace(model.config, **{k: v for k, v in overrides.items() if v is not None})
         self.model, self.normalizers, self.env_id = model.eval(), normalizers, env_id
         self.observations = self.config.observations
+        self.training: dict | None = None  # how it was trained (protocol; set from the checkpoint by _load_one)
         self.slots: list[_Slot] = []
 
     def reset(self, task_info: TaskInfo) -> None:
@@ -96,17 +98,14 @@ class ACTPolicy:
 
 def _load_one(path: Path, **overrides) -> ACTPolicy:
     model, normalizers, doc = load_act_checkpoint(path)
-    return ACTPolicy(model, normalizers, env_id=checkpoint_env_id(doc), **overrides)
+    policy = ACTPolicy(model, normalizers, env_id=checkpoint_env_id(doc), **overrides)
+    policy.training = training_record(doc)
+    return policy
 
 
 def make_policy(checkpoint: str | None = None, temporal_ensemble: bool | None = None,
                 n_action_steps: int | None = None) -> ACTPolicy | PerTaskPolicy:
     """Factory of ACT (entry point ``act``): a checkpoint from ``insertbench train act``, or a
     folder of them (one per task, each file's ``training.env_id``)."""
-    if checkpoint is None:
-        raise ValueError("ACT needs a trained checkpoint: pass --checkpoint FILE.safetensors or a folder of them "
-                         "(made by `insertbench train act ...`)")
     overrides = {"temporal_ensemble": temporal_ensemble, "n_action_steps": n_action_steps}
-    path = Path(checkpoint)
-    load = lambda file: _load_one(file, **overrides)  # noqa: E731
-    return load(path) if not path.is_dir() else load_per_task(path, load)
+    return load_file_or_folder(checkpoint, lambda file: _load_one(file, **overrides), "ACT", "act")

@@ -1,4 +1,4 @@
-"""``insertbench train posedp|spot|sac|ppo``: the subcommand, found by insertbench/cli.py through the
+"""``insertbench train posedp|spot|rise|sac|ppo``: the subcommand, found by insertbench/cli.py through the
 ``insertbench.commands`` entry point (pyproject.toml).
 
 Torch is imported only when a training runs, so ``insertbench`` works without the
@@ -18,27 +18,30 @@ from insertbench.baselines.rl import cli as rl_cli
 # (insertbench.baselines.spot.ENCODER for spot; written out here so that registering the
 # command imports no torch).
 TRAINABLE = {"posedp": "disentangled", "spot": "mlp"}
+# The RISE-like baseline (insertbench.policies.rise): point clouds instead of poses.
+RISE_HELP = "the RISE-like baseline (point-cloud encoder) on a demo dataset recorded with --obs pose+pointcloud"
 
 
 def add_parsers(subparsers) -> None:
-    train = subparsers.add_parser("train", help="train PoseDP or the SPOT-style baseline on a demo dataset, "
+    train = subparsers.add_parser("train", help="train PoseDP, the SPOT-style or the RISE-like baseline on a demo dataset, "
                                                 "or SAC or PPO on a task")
-    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,sac,ppo}")
+    trainers = train.add_subparsers(dest="policy", required=True, metavar="{posedp,spot,rise,sac,ppo}")
     for policy in sorted(TRAINABLE):
-        _add_imitation_parser(trainers, policy)
+        _add_imitation_parser(trainers, policy, f"{policy} ({TRAINABLE[policy]} pose encoder) on a demo dataset")
+    _add_imitation_parser(trainers, "rise", RISE_HELP)
     rl_cli.add_parsers(trainers)  # sac, ppo: insertbench.baselines.rl
 
 
-def _add_imitation_parser(trainers, policy: str) -> None:
-    p = trainers.add_parser(policy, help=f"{policy} ({TRAINABLE[policy]} pose encoder) on a demo dataset",
-                            description="Train a pose diffusion policy; writes FILE.safetensors and FILE.json.",
+def _add_imitation_parser(trainers, policy: str, help: str) -> None:
+    p = trainers.add_parser(policy, help=help,
+                            description="Train a diffusion policy; writes FILE.safetensors and FILE.json.",
                             formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--dataset", required=True,
                    help="demo dataset: a Minari id (insertbench demos, e.g. insertbench/usbc/scripted-v1), folder or file")
     p.add_argument("--steps", type=int, default=3000, help="optimiser steps")
     p.add_argument("--epochs", type=float, default=None,
                    help="train this many epochs instead of --steps (the paper: 2000, about 10 h on a CPU)")
-    p.add_argument("--size", choices=("cpu", "paper"), default="cpu", help="U-Net size (docs/policies.md)")
+    p.add_argument("--size", choices=("cpu", "paper"), default="cpu", help="network size (docs/policies.md)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--batch-size", type=int, default=80)
     p.add_argument("--lr", type=float, default=3e-4)
@@ -78,10 +81,8 @@ def cmd_train(args) -> int:
     try:
         import torch
 
-        from insertbench.policies.posedp.checkpoint import save_checkpoint
-        from insertbench.policies.posedp.config import PoseDPConfig, TrainConfig
-        from insertbench.policies.posedp.data import training_pairs
-        from insertbench.policies.posedp.train import steps_for_epochs, train
+        from insertbench.policies.posedp.config import TrainConfig
+        from insertbench.policies.posedp.train import steps_for_epochs
     except ImportError as e:
         raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
     if args.threads < 1:
@@ -90,10 +91,13 @@ def cmd_train(args) -> int:
     print(f"train {args.policy}: {torch.get_num_threads()} torch thread{'s' * (torch.get_num_threads() != 1)}",
           file=sys.stderr)
     demos, env_id = load_dataset_demos(args.dataset)
-    config = PoseDPConfig.for_size(args.size, encoder=TRAINABLE[args.policy], n_action_steps=args.n_action_steps)
+    try:
+        config, train, save_checkpoint = _trainer(args.policy, args.size, args.n_action_steps)
+    except ImportError as e:
+        raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
     steps = args.steps
     if args.epochs is not None:
-        n_samples = training_pairs(demos, config.horizon)[0].shape[0]
+        n_samples = sum(demo.n_steps for demo in demos)  # one training pair per demonstrated step
         steps = steps_for_epochs(args.epochs, n_samples, args.batch_size)
     tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
     out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
@@ -115,3 +119,18 @@ def cmd_train(args) -> int:
     print(f"{args.policy} ({args.size}): {steps} steps ({training['epochs']:.0f} epochs) in {result.seconds:.0f} s, "
           f"final loss {training['final_loss']:.5f} -> {out}", file=sys.stderr)
     return 0
+
+
+def _trainer(policy: str, size: str, n_action_steps: int):
+    """(model config, train function, save_checkpoint function) of ``policy``."""
+    if policy == "rise":
+        from insertbench.policies.rise.checkpoint import save_checkpoint
+        from insertbench.policies.rise.config import RiseConfig
+        from insertbench.policies.rise.train import train
+
+        return RiseConfig.for_size(size, n_action_steps=n_action_steps), train, save_checkpoint
+    from insertbench.policies.posedp.checkpoint import save_checkpoint
+    from insertbench.policies.posedp.config import PoseDPConfig
+    from insertbench.policies.posedp.train import train
+
+    return PoseDPConfig.for_size(size, encoder=TRAINABLE[policy], n_action_steps=n_action_steps), train, save_checkpoint

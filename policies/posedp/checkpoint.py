@@ -12,6 +12,7 @@ import json
 import os
 from pathlib import Path
 
+import torch
 from safetensors import SafetensorError, safe_open
 from safetensors.torch import save_file
 
@@ -23,12 +24,14 @@ FORMAT = "insertbench.pose_diffusion/1"
 
 
 def save_checkpoint(path: str | Path, model: PoseDiffusionModel, normalizer: PoseNormalizer,
-                    training: dict | None = None) -> Path:
-    """Write ``path`` (.safetensors) and its ``.json`` twin; returns ``path``."""
+                    training: dict | None = None, format: str = FORMAT) -> Path:
+    """Write ``path`` (.safetensors) and its ``.json`` twin; returns ``path``. ``format``
+    names the kind of model (another policy's checkpoints, insertbench.policies.rise, store
+    their own config and normaliser the same way under their own format)."""
     path = Path(path)
     if path.suffix != ".safetensors":
         raise ValueError(f"checkpoint path must end in .safetensors, got {path}")
-    doc = {"format": FORMAT, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
+    doc = {"format": format, "config": model.config.to_dict(), "normalizer": normalizer.to_dict(),
            "training": training or {}}
     text = json.dumps(doc, indent=1, sort_keys=True)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -42,8 +45,8 @@ def save_checkpoint(path: str | Path, model: PoseDiffusionModel, normalizer: Pos
     return path
 
 
-def read_document(path: str | Path) -> dict:
-    """The JSON document of a checkpoint (config, normaliser, training)."""
+def read_document(path: str | Path, format: str = FORMAT) -> dict:
+    """The JSON document of a checkpoint (config, normaliser, training) of the kind ``format``."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"no checkpoint at {path}")
@@ -54,18 +57,23 @@ def read_document(path: str | Path) -> dict:
         raise ValueError(f"{path} is not a safetensors file ({e}): give the FILE.safetensors that "
                          "`insertbench train` writes, or a folder of them") from None
     if "insertbench" not in meta:
-        raise ValueError(f"{path} is a safetensors file without an insertbench config: not a PoseDP checkpoint")
+        raise ValueError(f"{path} is a safetensors file without an insertbench config: not an insertbench checkpoint")
     doc = json.loads(meta["insertbench"])
-    if doc.get("format") != FORMAT:
-        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {FORMAT!r}")
+    if doc.get("format") != format:
+        raise ValueError(f"{path}: checkpoint format {doc.get('format')!r}, expected {format!r}")
     return doc
+
+
+def load_weights(path: str | Path, model: torch.nn.Module) -> torch.nn.Module:
+    """``model`` with the checkpoint's weights (strict: every tensor, no other), in eval mode."""
+    with safe_open(str(path), framework="pt") as f:
+        state = {k: f.get_tensor(k) for k in f.keys()}
+    model.load_state_dict(state, strict=True)
+    return model.eval()
 
 
 def load_checkpoint(path: str | Path) -> tuple[PoseDiffusionModel, PoseNormalizer, dict]:
     """-> (model in eval mode, normaliser, the JSON document)."""
     doc = read_document(path)
-    model = PoseDiffusionModel(PoseDPConfig.from_dict(doc["config"]))
-    with safe_open(str(path), framework="pt") as f:
-        state = {k: f.get_tensor(k) for k in f.keys()}
-    model.load_state_dict(state, strict=True)
-    return model.eval(), PoseNormalizer.from_dict(doc["normalizer"]), doc
+    model = load_weights(path, PoseDiffusionModel(PoseDPConfig.from_dict(doc["config"])))
+    return model, PoseNormalizer.from_dict(doc["normalizer"]), doc

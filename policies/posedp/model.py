@@ -29,16 +29,20 @@ def make_encoder(config: PoseDPConfig) -> nn.Module:
 
 
 class PoseDiffusionModel(nn.Module):
-    def __init__(self, config: PoseDPConfig):
+    """``encoder``: any module from the observation to a (B, ``config.feature_dim``) feature;
+    by default the pose encoder ``config.encoder`` names (the RISE-like baseline passes its
+    point-cloud encoder, insertbench.policies.rise)."""
+
+    def __init__(self, config: PoseDPConfig, encoder: nn.Module | None = None):
         super().__init__()
         self.config = config
-        self.encoder = make_encoder(config)
+        self.encoder = make_encoder(config) if encoder is None else encoder
         self.unet = ConditionalUnet1D(config.pose_dim, config.feature_dim, config.diffusion_step_embed_dim,
                                       config.down_dims, config.kernel_size, config.n_groups)
         self.scheduler = make_scheduler(config)
 
     def loss(self, obs: torch.Tensor, chunk: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
-        """MSE of the denoised chunk. obs (B, 9), chunk (B, h, 9), both normalised."""
+        """MSE of the denoised chunk. obs (B, 9) (what the encoder takes), chunk (B, h, 9), both normalised."""
         B = chunk.shape[0]
         noise = torch.randn(chunk.shape, generator=generator, dtype=chunk.dtype)
         k = torch.randint(0, self.config.num_train_timesteps, (B,), generator=generator)

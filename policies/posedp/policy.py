@@ -11,6 +11,7 @@ of all the slots that need one in one U-Net call, each from its own generator's 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -156,19 +157,25 @@ def load_policy(checkpoint: str | None, encoder: str, n_action_steps: int | None
         raise ValueError("a pose diffusion policy needs a trained checkpoint: pass --checkpoint FILE.safetensors "
                          "or a folder of them (made by `insertbench train posedp|spot ...`)")
     path = Path(checkpoint)
-    if not path.is_dir():
-        return _load_one(path, encoder, n_action_steps, num_inference_steps, backend, settle)
-    policies: dict[str, PoseDiffusionPolicy] = {}
-    for file in sorted(path.glob("*.safetensors")):
-        policy = _load_one(file, encoder, n_action_steps, num_inference_steps, backend, settle)
+    load_one = functools.partial(_load_one, encoder=encoder, n_action_steps=n_action_steps,
+                                 num_inference_steps=num_inference_steps, backend=backend, settle=settle)
+    return load_one(path) if not path.is_dir() else load_per_task(path, load_one)
+
+
+def load_per_task(folder: Path, load_one) -> PerTaskPolicy:
+    """Every ``*.safetensors`` of ``folder`` through ``load_one(file)`` (a policy with the
+    ``env_id`` it was trained on) -> one model per task; two files for one task are refused."""
+    policies = {}
+    for file in sorted(folder.glob("*.safetensors")):
+        policy = load_one(file)
         if policy.env_id is None:
             raise ValueError(f"{file} does not say which task it was trained on (training.env_id)")
         if policy.env_id in policies:
-            raise ValueError(f"{path} holds two checkpoints trained on {policy.env_id}")
+            raise ValueError(f"{folder} holds two checkpoints trained on {policy.env_id}")
         policies[policy.env_id] = policy
     if not policies:
-        raise FileNotFoundError(f"no .safetensors checkpoints in {path}")
-    return PerTaskPolicy(policies, str(path))
+        raise FileNotFoundError(f"no .safetensors checkpoints in {folder}")
+    return PerTaskPolicy(policies, str(folder))
 
 
 def make_policy(checkpoint: str | None = None, n_action_steps: int | None = None,

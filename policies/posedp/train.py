@@ -55,11 +55,23 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
     normalizer = PoseNormalizer.fit(np.concatenate([obs_np, chunks_np.reshape(-1, 9)]))
     obs = torch.as_tensor(normalizer.normalize(obs_np), dtype=torch.float32)
     chunks = torch.as_tensor(normalizer.normalize(chunks_np), dtype=torch.float32)
-    n = obs.shape[0]
-
     torch.manual_seed(train_config.seed)  # the initial weights
+    model = PoseDiffusionModel(config)
+    run = {"config": config.to_dict(), "train_config": train_config.to_dict(), "normalizer": normalizer.to_dict()}
+    losses, seconds = fit(model, obs, chunks, train_config, run, progress, desc, state_path, save_every)
+    return TrainResult(model, normalizer, losses, seconds, obs.shape[0])
+
+
+def fit(model: PoseDiffusionModel, obs: torch.Tensor, chunks: torch.Tensor, train_config: TrainConfig, run: dict,
+        progress: bool = True, desc: str = "train", state_path: str | Path | None = None,
+        save_every: int = 200) -> tuple[np.ndarray, float]:
+    """Train ``model`` (initialised by the caller, after ``torch.manual_seed(train_config.seed)``)
+    on normalised pairs ``obs[i]`` -> ``chunks[i]``; it ends with the EMA weights, in eval mode.
+    ``run``: what a state file must match to be continued (config, training config,
+    normaliser). -> (loss per step, seconds)."""
+    n = obs.shape[0]
+    model.train()
     generator = torch.Generator().manual_seed(train_config.seed)  # batches and diffusion noise
-    model = PoseDiffusionModel(config).train()
     optimizer = torch.optim.AdamW(model.parameters(), lr=train_config.lr, betas=(0.95, 0.999),
                                   weight_decay=train_config.weight_decay)
     lr_schedule = get_scheduler("cosine", optimizer, num_warmup_steps=train_config.effective_warmup_steps,
@@ -68,7 +80,6 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
                    power=train_config.ema_power)
 
     losses = np.empty(train_config.steps)
-    run = {"config": config.to_dict(), "train_config": train_config.to_dict(), "normalizer": normalizer.to_dict()}
     parts = {"model": model, "optimizer": optimizer, "lr_schedule": lr_schedule, "ema": ema}
     first, seconds_before = 0, 0.0
     if state_path is not None:
@@ -95,7 +106,8 @@ def train(demos: Sequence, config: PoseDPConfig, train_config: TrainConfig, prog
                         seconds_before + time.perf_counter() - start)
     seconds = seconds_before + time.perf_counter() - start
     ema.copy_to(model.parameters())
-    return TrainResult(model.eval(), normalizer, losses, seconds, n)
+    model.eval()
+    return losses, seconds
 
 
 def _save_state(path: Path, run: dict, parts: dict, generator: torch.Generator, losses: np.ndarray,

@@ -1,7 +1,8 @@
 """Cost of the pose diffusion policies (prints numbers; no pass/fail): milliseconds per
 predicted chunk at batch 1 (10 DDIM steps, normalisation included: what ``act`` pays when
-it predicts), and optionally per training step, for PoseDP and the SPOT-style baseline at
-both sizes, on 1 and 2 torch threads. Target: PoseDP ``cpu`` <= 25 ms per chunk.
+it predicts), and optionally per training step, for PoseDP, the SPOT-style baseline and the
+RISE-like baseline (``rise``: from a 1024-point cloud) at both sizes, on 1 and 2 torch
+threads. Target: PoseDP ``cpu`` <= 25 ms per chunk.
 
 With ``--onnx``, PoseDP's sampler on torch against ONNX Runtime (CPU execution provider,
 policies/posedp/onnx_sampler.py) at batch 1 and 8 (``--batches``), timed alternately call
@@ -11,7 +12,7 @@ batch 8.
 
 The weights are freshly initialised: the cost does not depend on their values.
 
-    python benchmarks/bench_policy.py [--repeats 30] [--train-batch 80] [--train-steps 0]
+    python benchmarks/bench_policy.py [--repeats 30] [--train-batch 80] [--train-steps 0] [--policies posedp,spot,rise]
     python benchmarks/bench_policy.py --onnx [--sizes cpu,paper] [--batches 1,8] [--threads 1,2]
 """
 
@@ -28,18 +29,29 @@ from insertbench.policies.posedp.config import PoseDPConfig
 from insertbench.policies.posedp.model import PoseDiffusionModel
 from insertbench.policies.posedp.normalizer import PoseNormalizer
 from insertbench.policies.posedp.policy import PoseDiffusionPolicy
+from insertbench.policies.rise.config import RiseConfig
+from insertbench.policies.rise.model import RiseModel
+from insertbench.policies.rise.normalizer import RiseNormalizer
+from insertbench.policies.rise.policy import RisePolicy
 
 POLICIES = {"posedp": "disentangled", "spot": "mlp"}
+# A cloud like the env's: 1024 points on the two parts, some 5 cm across, 0.5 m from the camera.
+CLOUD = np.random.default_rng(0).uniform([-0.025, -0.025, 0.48], [0.025, 0.025, 0.53], (1024, 3)).astype(np.float32)
+RISE_NORMALIZER = RiseNormalizer((0.0, 0.0, 0.5), 0.025, PoseNormalizer((0.4, -0.05, 0.1), (0.5, 0.05, 0.2)))
 
 
-def ms_per_chunk(policy: PoseDiffusionPolicy, repeats: int) -> float:
-    obs = {"rel_pose": np.array([0.001, -0.002, 0.01, 1, 0, 0, 0, 1, 0], dtype=float)}
+def ms_per_chunk(policy: PoseDiffusionPolicy | RisePolicy, repeats: int) -> float:
+    if isinstance(policy, RisePolicy):
+        predict = lambda: policy.predict_actions(CLOUD[None])  # noqa: E731
+    else:
+        obs = {"rel_pose": np.array([0.001, -0.002, 0.01, 1, 0, 0, 0, 1, 0], dtype=float)}
+        predict = lambda: policy.predict_chunk(obs)  # noqa: E731
     for _ in range(3):
-        policy.predict_chunk(obs)
+        predict()
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        policy.predict_chunk(obs)
+        predict()
         times.append(time.perf_counter() - t0)
     return statistics.median(times) * 1e3
 
@@ -80,7 +92,8 @@ def onnx_against_torch(sizes: list[str], batches: list[int], threads: list[int],
 def ms_per_train_step(model: PoseDiffusionModel, batch: int, steps: int) -> float:
     model.train()
     opt = torch.optim.AdamW(model.parameters(), lr=1e-4)
-    obs, chunk = torch.randn(batch, 9), torch.randn(batch, model.config.horizon, 9).clamp(-1, 1)
+    obs = torch.randn(batch, 1024, 3) if isinstance(model, RiseModel) else torch.randn(batch, 9)
+    chunk = torch.randn(batch, model.config.horizon, 9).clamp(-1, 1)
     times = []
     for i in range(steps + 2):
         t0 = time.perf_counter()
@@ -100,6 +113,7 @@ def main() -> None:
     parser.add_argument("--train-batch", type=int, default=80)
     parser.add_argument("--train-steps", type=int, default=0, help="training steps timed per row (0: skip)")
     parser.add_argument("--threads", default="1,2")
+    parser.add_argument("--policies", default="posedp,spot,rise", help="comma-separated, of posedp, spot, rise")
     parser.add_argument("--onnx", action="store_true", help="torch against ONNX Runtime for PoseDP's sampler")
     parser.add_argument("--sizes", default="cpu", help="with --onnx: comma-separated sizes")
     parser.add_argument("--batches", default="1,8", help="with --onnx: comma-separated batch sizes")
@@ -111,12 +125,16 @@ def main() -> None:
     normalizer = PoseNormalizer((-0.01, -0.01, -0.015), (0.01, 0.01, 0.06))
     print(f"{'policy':7s} {'size':6s} {'params M':>8s} {'threads':>7s} {'ms/chunk':>9s}"
           + (f" {'ms/train step (b' + str(args.train_batch) + ')':>22s}" if args.train_steps else ""))
-    for name, encoder in POLICIES.items():
+    for name in args.policies.split(","):
         for size in ("cpu", "paper"):
             torch.manual_seed(0)
-            model = PoseDiffusionModel(PoseDPConfig.for_size(size, encoder=encoder)).eval()
+            if name == "rise":
+                model = RiseModel(RiseConfig.for_size(size)).eval()
+                policy = RisePolicy(model, RISE_NORMALIZER)
+            else:
+                model = PoseDiffusionModel(PoseDPConfig.for_size(size, encoder=POLICIES[name])).eval()
+                policy = PoseDiffusionPolicy(model, normalizer)
             n_params = sum(p.numel() for p in model.parameters()) / 1e6
-            policy = PoseDiffusionPolicy(model, normalizer)
             for threads in (int(t) for t in args.threads.split(",")):
                 torch.set_num_threads(threads)
                 row = f"{name:7s} {size:6s} {n_params:8.2f} {threads:7d} {ms_per_chunk(policy, args.repeats):9.1f}"

@@ -43,7 +43,7 @@ def test_harness_doc_lists_every_eval_option_and_reference_policy():
         documented = set(re.findall(r"^\| `(--[a-z-]+)` \|", section, flags=re.M))
         assert documented == options - {"--help", "--quiet"}, command
     policies = set(re.findall(r"^\| `([a-z-]+)` \| (?:yes|no) \|", text, flags=re.M))
-    assert policies == set(declared_policy_entry_points()) - {"posedp", "spot", "sb3"}  # docs/policies.md, rl.md
+    assert policies == set(declared_policy_entry_points()) - {"posedp", "spot", "sb3", "rise"}  # docs/policies.md, rl.md
     for split, base in PUBLIC_BASE.items():
         assert f"{split}: {base:,}".replace(",", " ") in text.replace("\n  ", " ")
     for cls in FAILURE_CLASSES:

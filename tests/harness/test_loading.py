@@ -9,9 +9,9 @@ from insertbench.harness.protocol import check_policy, is_privileged
 
 def test_every_policy_pyproject_declares_resolves_by_name_and_builds():
     declared = declared_policy_entry_points()
-    # The reference policies (the learned ones, posedp, spot and sb3, need a checkpoint:
+    # The reference policies (the learned ones, posedp, spot, sb3 and rise, need a checkpoint:
     # tests/policies, tests/baselines).
-    assert set(declared) == {"scripted", "pose-servo", "blind-push", "random", "posedp", "spot", "sb3"}
+    assert set(declared) == {"scripted", "pose-servo", "blind-push", "random", "posedp", "spot", "sb3", "rise"}
     privileged = {}
     for name in ("scripted", "pose-servo", "blind-push", "random"):
         target = declared[name]

@@ -3,6 +3,7 @@ split, ``pose_noise="none"``), once per session, as tests/policies/conftest.py r
 PoseDP's."""
 
 import pytest
+import torch
 
 from insertbench.demos import DemoConfig, generate_demos
 
@@ -26,3 +27,13 @@ def cloud_dataset(cloud_demo, tmp_path_factory):
         mp.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari")))
         ds_id = save_dataset(Generated(CLOUD_DEMO_CONFIG, [cloud_demo])).id
         return str(minari.storage.get_dataset_path(ds_id))
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread():
+    """One torch thread, as ``insertbench train`` defaults to: on a shared, oversubscribed
+    machine two threads were measured 20x slower per sample than one."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)

@@ -36,11 +36,9 @@ def quick(cloud_demo):
 
 @pytest.fixture
 def deterministic_torch():
-    threads, was = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
-    torch.set_num_threads(1)
-    torch.use_deterministic_algorithms(True)
+    was = torch.are_deterministic_algorithms_enabled()
+    torch.use_deterministic_algorithms(True)  # on the one thread of conftest.one_torch_thread
     yield
-    torch.set_num_threads(threads)
     torch.use_deterministic_algorithms(was)
 
 

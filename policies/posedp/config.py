@@ -17,6 +17,19 @@ ENCODERS = ("disentangled", "mlp")
 SIZES = {"paper": (256, 512), "cpu": (64, 128)}
 
 
+def check_diffusion_head(config) -> None:
+    """ValueError unless the diffusion head's settings of ``config`` (PoseDP's, or another
+    config with the same fields: insertbench.policies.rise) fit together."""
+    if not 1 <= config.n_action_steps <= config.horizon:
+        raise ValueError(f"n_action_steps must be in [1, horizon={config.horizon}], got {config.n_action_steps}")
+    if not 1 <= config.num_inference_steps <= config.num_train_timesteps:
+        raise ValueError(f"num_inference_steps must be in [1, {config.num_train_timesteps}], "
+                         f"got {config.num_inference_steps}")
+    if config.horizon % (2 ** (len(config.down_dims) - 1)):
+        raise ValueError(f"horizon {config.horizon} must be divisible by 2^(levels - 1) "
+                         f"for down_dims {config.down_dims}")
+
+
 @dataclass(frozen=True)
 class PoseDPConfig:
     encoder: str = "disentangled"  # PoseDP; "mlp" is the SPOT-style baseline
@@ -42,14 +55,7 @@ class PoseDPConfig:
     def __post_init__(self):
         if self.encoder not in ENCODERS:
             raise ValueError(f"unknown encoder {self.encoder!r}; expected one of {ENCODERS}")
-        if not 1 <= self.n_action_steps <= self.horizon:
-            raise ValueError(f"n_action_steps must be in [1, horizon={self.horizon}], got {self.n_action_steps}")
-        if not 1 <= self.num_inference_steps <= self.num_train_timesteps:
-            raise ValueError(f"num_inference_steps must be in [1, {self.num_train_timesteps}], "
-                             f"got {self.num_inference_steps}")
-        if self.horizon % (2 ** (len(self.down_dims) - 1)):
-            raise ValueError(f"horizon {self.horizon} must be divisible by 2^(levels - 1) "
-                             f"for down_dims {self.down_dims}")
+        check_diffusion_head(self)
 
     @classmethod
     def for_size(cls, size: str, **overrides) -> "PoseDPConfig":

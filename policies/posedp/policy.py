@@ -26,6 +26,16 @@ from insertbench.policies.posedp.normalizer import PoseNormalizer
 BACKENDS = ("torch", "onnx")  # what runs the sampler (ONNX Runtime: the optional extra "onnx")
 
 
+def episode_generators(task_infos: list[TaskInfo], env_id: str | None) -> list[torch.Generator]:
+    """One sampler generator per episode, seeded from its ``task_info.seed``, after checking
+    that every episode is of ``env_id``, the task the checkpoint was trained on (None: any)."""
+    for task_info in task_infos:
+        if env_id is not None and task_info.env_id != env_id:
+            raise ValueError(f"this checkpoint was trained on {env_id}, not {task_info.env_id}: pass a "
+                             f"folder with one checkpoint per task (docs/policies.md)")
+    return [torch.Generator().manual_seed(t.seed) for t in task_infos]
+
+
 class PoseDiffusionPolicy:
     """One model. With ``env_id`` (the task it was trained on) it refuses episodes of any
     other task: a USB-C model run on the plug task would be a silently wrong result."""
@@ -62,11 +72,7 @@ class PoseDiffusionPolicy:
         self.reset_batch([task_info])
 
     def reset_batch(self, task_infos: list[TaskInfo]) -> None:
-        for task_info in task_infos:
-            if self.env_id is not None and task_info.env_id != self.env_id:
-                raise ValueError(f"this checkpoint was trained on {self.env_id}, not {task_info.env_id}: pass a "
-                                 f"folder with one checkpoint per task (docs/policies.md)")
-        self.episode_generators = [torch.Generator().manual_seed(t.seed) for t in task_infos]
+        self.episode_generators = episode_generators(task_infos, self.env_id)
         self.executor.reset(task_infos[0], n_slots=len(task_infos))
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:

@@ -17,6 +17,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from insertbench.policies.posedp.config import SIZES as UNET_SIZES
+from insertbench.policies.posedp.config import check_diffusion_head
 
 # size -> the encoder's and the transformer's settings (the U-Net's are PoseDP's, UNET_SIZES).
 SIZES = {
@@ -64,14 +65,7 @@ class RiseConfig:
             raise ValueError(f"n_neighbours must be in [1, n_points={self.n_points}], got {self.n_neighbours}")
         if self.feature_dim % self.n_heads:
             raise ValueError(f"feature_dim {self.feature_dim} must be divisible by n_heads {self.n_heads}")
-        if not 1 <= self.n_action_steps <= self.horizon:
-            raise ValueError(f"n_action_steps must be in [1, horizon={self.horizon}], got {self.n_action_steps}")
-        if not 1 <= self.num_inference_steps <= self.num_train_timesteps:
-            raise ValueError(f"num_inference_steps must be in [1, {self.num_train_timesteps}], "
-                             f"got {self.num_inference_steps}")
-        if self.horizon % (2 ** (len(self.down_dims) - 1)):
-            raise ValueError(f"horizon {self.horizon} must be divisible by 2^(levels - 1) "
-                             f"for down_dims {self.down_dims}")
+        check_diffusion_head(self)
 
     @classmethod
     def for_size(cls, size: str, **overrides) -> "RiseConfig":

@@ -6,9 +6,14 @@ RISE (Wang et al., 2024) encodes the cloud with a sparse 3-D convolutional netwo
 2017) instead: the env's cloud is a fixed set of 1024 points cropped around the two
 objects, whose extent changes from episode to episode, and set abstraction costs what
 the points cost (a dense voxel grid costs its whole volume, mostly empty, which is what
-sparse convolution avoids). Each level picks centroids by farthest-point sampling,
-groups each centroid's k nearest points (their offsets from it and their features) and
-max-pools a shared MLP over them. LayerNorm, not PointNet++'s BatchNorm: a row's feature
+sparse convolution avoids). Each level picks centroids, groups each centroid's k nearest
+points (their offsets from it and their features) and max-pools a shared MLP over them.
+The first level takes every (N / M)-th point of the cloud as its centroids: the env's
+points are a uniform random draw from the visible depth pixels, in random order
+(insertbench.perception.crop.point_cloud), so this is a uniform sample of the surface, and
+a cloud in raster order would still be spread over the image; farthest-point sampling
+there cost about 40 % of a training step (measured, batch 16). Deeper levels use
+farthest-point sampling (PointNet++'s) over the fewer centroids. LayerNorm, not PointNet++'s BatchNorm: a row's feature
 never depends on the other rows of its batch (the harness's batched protocol).
 """
 
@@ -53,13 +58,20 @@ def point_mlp(in_dim: int, out_dim: int) -> nn.Sequential:
 class SetAbstraction(nn.Module):
     """One level: (B, N, 3) points with (B, N, C) features -> (B, M, 3) centroids, (B, M, C')."""
 
-    def __init__(self, n_centroids: int, n_neighbours: int, in_dim: int, out_dim: int):
+    def __init__(self, n_centroids: int, n_neighbours: int, in_dim: int, out_dim: int, strided: bool = False):
         super().__init__()
-        self.n_centroids, self.n_neighbours = n_centroids, n_neighbours
+        self.n_centroids, self.n_neighbours, self.strided = n_centroids, n_neighbours, strided
         self.mlp = point_mlp(3 + in_dim, out_dim)
 
+    def centroid_indices(self, points: torch.Tensor) -> torch.Tensor:
+        """(B, N, 3) -> (B, M): every (N / M)-th point if ``strided``, else farthest-point samples."""
+        if not self.strided:
+            return farthest_point_indices(points, self.n_centroids)
+        B, N, _ = points.shape
+        return (torch.arange(self.n_centroids) * N // self.n_centroids).expand(B, -1)
+
     def forward(self, points: torch.Tensor, features: torch.Tensor | None) -> tuple[torch.Tensor, torch.Tensor]:
-        centroids = gather(points, farthest_point_indices(points, self.n_centroids))
+        centroids = gather(points, self.centroid_indices(points))
         k = min(self.n_neighbours, points.shape[1])
         neighbours = torch.cdist(centroids, points).topk(k, dim=-1, largest=False).indices  # (B, M, k)
         grouped = gather(points, neighbours) - centroids[:, :, None]  # offsets from the centroid
@@ -72,8 +84,9 @@ class PointCloudEncoder(nn.Module):
     def __init__(self, config: RiseConfig):
         super().__init__()
         widths = (0, *config.sa_widths)
-        self.levels = nn.ModuleList([SetAbstraction(m, config.n_neighbours, c_in, c_out) for m, c_in, c_out
-                                     in zip(config.n_centroids, widths[:-1], widths[1:])])
+        self.levels = nn.ModuleList([SetAbstraction(m, config.n_neighbours, c_in, c_out, strided=i == 0)
+                                     for i, (m, c_in, c_out) in enumerate(zip(config.n_centroids, widths[:-1],
+                                                                             widths[1:]))])
         d = config.feature_dim
         self.token_projection = nn.Linear(widths[-1], d)
         # Where each token is: a learned embedding of its centroid (RISE: sinusoidal, of the voxel).

@@ -19,7 +19,7 @@ import torch
 
 from insertbench import se3
 from insertbench.harness.protocol import TaskInfo
-from insertbench.policies.posedp.policy import PerTaskPolicy, checkpoint_env_id, load_per_task
+from insertbench.policies.posedp.policy import PerTaskPolicy, checkpoint_env_id, episode_generators, load_per_task
 from insertbench.policies.rise.checkpoint import load_checkpoint
 from insertbench.policies.rise.model import RiseModel
 from insertbench.policies.rise.normalizer import RiseNormalizer
@@ -45,11 +45,7 @@ class RisePolicy:
         self.reset_batch([task_info])
 
     def reset_batch(self, task_infos: list[TaskInfo]) -> None:
-        for task_info in task_infos:
-            if self.env_id is not None and task_info.env_id != self.env_id:
-                raise ValueError(f"this checkpoint was trained on {self.env_id}, not {task_info.env_id}: pass a "
-                                 f"folder with one checkpoint per task (docs/policies.md)")
-        self.episode_generators = [torch.Generator().manual_seed(t.seed) for t in task_infos]
+        self.episode_generators = episode_generators(task_infos, self.env_id)
         self.queues = [[] for _ in task_infos]
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:

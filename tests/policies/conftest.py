@@ -3,11 +3,14 @@ expert (no human-like variability) on the train split with ``pose_noise="none"``
 tests check that the network, the sampler and the executor reproduce a demonstration,
 which the estimator's noise in the labels would blur by design."""
 
+import dataclasses
+
 import pytest
 
 from insertbench.demos import DemoConfig, generate_demos
 
 DEMO_CONFIG = DemoConfig("InsertBench/MetalPart-0.03mm-v1", n=1, seed=0, pose_noise="none", human_like=None)
+CLOUD_DEMO_CONFIG = dataclasses.replace(DEMO_CONFIG, obs_mode="pose+pointcloud")
 
 
 @pytest.fixture(scope="session")
@@ -20,11 +23,27 @@ def expert_demo():
 def demo_dataset(expert_demo, tmp_path_factory):
     """``expert_demo`` saved as a Minari dataset in a temporary folder; the dataset's folder
     (what ``--dataset`` takes besides an id, without MINARI_DATASETS_PATH set)."""
+    return _dataset_folder(DEMO_CONFIG, expert_demo, tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def cloud_demo():
+    """The same demonstration recorded with the point cloud (the RISE-like baseline's input)."""
+    (demo,) = generate_demos(CLOUD_DEMO_CONFIG).demos
+    return demo
+
+
+@pytest.fixture(scope="session")
+def cloud_dataset(cloud_demo, tmp_path_factory):
+    return _dataset_folder(CLOUD_DEMO_CONFIG, cloud_demo, tmp_path_factory)
+
+
+def _dataset_folder(config: DemoConfig, demo, tmp_path_factory) -> str:
     import minari
 
     from insertbench.demos import Generated, save_dataset
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari")))
-        ds_id = save_dataset(Generated(DEMO_CONFIG, [expert_demo])).id
+        ds_id = save_dataset(Generated(config, [demo])).id
         return str(minari.storage.get_dataset_path(ds_id))

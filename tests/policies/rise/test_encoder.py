@@ -15,6 +15,15 @@ def test_farthest_point_sampling_spreads_over_the_cloud():
     assert idx[0] == 0 and idx[1] == 100 and 50 <= idx[2] < 100
 
 
+def test_the_first_level_takes_evenly_strided_points_and_the_next_farthest_ones():
+    encoder = PointCloudEncoder(tiny_config())
+    first, second = encoder.levels
+    cloud = torch.randn(2, 1024, 3)
+    assert first.strided and not second.strided
+    assert first.centroid_indices(cloud).tolist() == [list(range(0, 1024, 16))] * 2  # 64 centroids
+    torch.testing.assert_close(second.centroid_indices(cloud[:, :64]), farthest_point_indices(cloud[:, :64], 16))
+
+
 def test_set_abstraction_pools_each_centroids_nearest_points():
     torch.manual_seed(0)
     level = SetAbstraction(n_centroids=2, n_neighbours=3, in_dim=0, out_dim=8)

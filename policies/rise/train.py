@@ -7,7 +7,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
 import torch
 
 from insertbench.policies.posedp.config import TrainConfig
@@ -33,7 +32,3 @@ def train(demos: Sequence, config: RiseConfig, train_config: TrainConfig, progre
     losses, seconds = fit(model, points, chunks, train_config, run, progress, desc, state_path, save_every)
     return TrainResult(model, normalizer, losses, seconds, points.shape[0])
 
-
-def clouds_in_memory_mb(demos: Sequence) -> float:
-    """What the training tensors of ``demos`` hold (the clouds dominate), MB."""
-    return sum(np.asarray(d.observations["pointcloud"]).nbytes for d in demos) / 1e6

@@ -1,7 +1,8 @@
 """Cost of the learned policies (prints numbers; no pass/fail): milliseconds per
 predicted chunk at batch 1 (10 DDIM steps, normalisation included: what ``act`` pays when
 it predicts; for RPDP also turning the crop into the encoder's input), and optionally per
-training step, for PoseDP, the SPOT-style baseline, RPDP, RPDP w/ Cat and ACT at both sizes, on 1
+training step, for PoseDP, the SPOT-style baseline, RPDP, RPDP w/ Cat, the RISE-like baseline (``rise``: from a
+1024-point cloud) and ACT at both sizes, on 1
 and 2 torch threads, and RPDP's ratio to PoseDP measured in the same run (the policies of a row are timed in turn, call by call, so that
 all see the same machine). Targets: PoseDP
 ``cpu`` <= 25 ms per chunk; RPDP ``cpu`` <= 2 x PoseDP ``cpu`` (the paper's 140 / 70 ms).
@@ -18,7 +19,7 @@ batch 8.
 The weights are freshly initialised: the cost does not depend on their values.
 
     python benchmarks/bench_policy.py [--repeats 30] [--train-batch 80] [--train-steps 0]
-        [--policies posedp,spot,rpdp,rpdp-cat,act] [--sizes cpu,paper]
+        [--policies posedp,spot,rpdp,rpdp-cat,rise,act] [--sizes cpu,paper]
     python benchmarks/bench_policy.py --onnx [--sizes cpu,paper] [--batches 1,8] [--threads 1,2]
 """
 
@@ -39,8 +40,15 @@ from insertbench.policies.rpdp.config import RPDPConfig
 from insertbench.policies.rpdp.model import RPDPModel
 from insertbench.policies.rpdp.policy import RPDPPolicy
 from insertbench.policies.rpdp.rgbd import Frame, encoder_input, frame_of, stack_frames
+from insertbench.policies.rise.config import RiseConfig
+from insertbench.policies.rise.model import RiseModel
+from insertbench.policies.rise.normalizer import RiseNormalizer
+from insertbench.policies.rise.policy import RisePolicy
 
-POLICIES = {"posedp": "disentangled", "spot": "mlp", "rpdp": "prgf", "rpdp-cat": "cat"}
+POLICIES = {"posedp": "disentangled", "spot": "mlp", "rpdp": "prgf", "rpdp-cat": "cat", "rise": None}
+# A cloud like the env's: 1024 points on the two parts, some 5 cm across, 0.5 m from the camera.
+CLOUD = np.random.default_rng(0).uniform([-0.025, -0.025, 0.48], [0.025, 0.025, 0.53], (1024, 3)).astype(np.float32)
+RISE_NORMALIZER = RiseNormalizer((0.0, 0.0, 0.5), 0.025, PoseNormalizer((0.4, -0.05, 0.1), (0.5, 0.05, 0.2)))
 K_FULL = np.array([[579.4, 0.0, 320.0], [0.0, 579.4, 240.0], [0.0, 0.0, 1.0]])  # a 640 x 480 pinhole
 
 
@@ -68,8 +76,21 @@ def build(name: str, size: str, normalizer: PoseNormalizer):
             crops = encoder_input(*stack_frames([frame] * batch), config.xyz_scale_m)
             return torch.randn(batch, 9), crops, crops
         return policy, model, obs, train_obs
+    if name == "rise":
+        model = RiseModel(RiseConfig.for_size(size)).eval()
+        return _CloudChunks(RisePolicy(model, RISE_NORMALIZER)), model, CLOUD, lambda batch: torch.randn(batch, 1024, 3)
     model = PoseDiffusionModel(PoseDPConfig.for_size(size, encoder=POLICIES[name])).eval()
     return PoseDiffusionPolicy(model, normalizer), model, synthetic_obs(8), lambda batch: torch.randn(batch, 9)
+
+
+class _CloudChunks:
+    """The RISE-like policy's chunk prediction under PoseDP's name (``predict_chunk(obs)``)."""
+
+    def __init__(self, policy: RisePolicy):
+        self.policy = policy
+
+    def predict_chunk(self, cloud: np.ndarray) -> np.ndarray:
+        return self.policy.predict_actions(cloud[None])
 
 
 def ms_per_chunk(built: dict, repeats: int) -> dict:

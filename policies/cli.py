@@ -1,4 +1,4 @@
-"""``insertbench train posedp|spot|rpdp|rpdp-cat|act|sac|ppo`` and ``insertbench pretrain rgbd-encoder``: the subcommands, found by insertbench/cli.py through the
+"""``insertbench train posedp|spot|rpdp|rpdp-cat|act|rise|sac|ppo`` and ``insertbench pretrain rgbd-encoder``: the subcommands, found by insertbench/cli.py through the
 ``insertbench.commands`` entry point (pyproject.toml).
 
 Torch is imported only when a training runs, so ``insertbench`` works without the
@@ -24,13 +24,15 @@ from insertbench.policies.training_runs import (add_run_options, load_dataset_de
 TRAINABLE = {"posedp": "disentangled", "spot": "mlp"}
 # RPDP's names -> their fusion (insertbench.policies.rpdp.config.FUSIONS).
 RPDP_FUSIONS = {"rpdp": "prgf", "rpdp-cat": "cat"}
+# The RISE-like baseline (insertbench.policies.rise): point clouds instead of poses.
+RISE_HELP = "the RISE-like baseline (point-cloud encoder) on a demo dataset recorded with --obs pose+pointcloud"
 
 
 def add_parsers(subparsers) -> None:
-    train = subparsers.add_parser("train", help="train PoseDP, the SPOT-style baseline, RPDP or ACT on a demo "
-                                                "dataset, or SAC or PPO on a task")
+    train = subparsers.add_parser("train", help="train PoseDP, the SPOT-style baseline, RPDP, ACT or the RISE-like "
+                                                "baseline on a demo dataset, or SAC or PPO on a task")
     trainers = train.add_subparsers(dest="policy", required=True,
-                                    metavar="{posedp,spot,rpdp,rpdp-cat,act,sac,ppo}")
+                                    metavar="{posedp,spot,rpdp,rpdp-cat,act,rise,sac,ppo}")
     for policy in sorted(TRAINABLE):
         _add_imitation_parser(trainers, policy, f"{policy} ({TRAINABLE[policy]} pose encoder) on a demo dataset")
     for policy, fusion in RPDP_FUSIONS.items():
@@ -38,6 +40,7 @@ def add_parsers(subparsers) -> None:
                                                     "demo dataset", func=rpdp_cli.cmd_train)
         rpdp_cli.add_train_arguments(p)
     act_cli.add_parser(trainers)  # act: insertbench.policies.act
+    _add_imitation_parser(trainers, "rise", RISE_HELP)
     rl_cli.add_parsers(trainers)  # sac, ppo: insertbench.baselines.rl
     rpdp_cli.add_pretrain_parser(subparsers)  # pretrain rgbd-encoder
     rpdp_cli.add_plot_parser(subparsers)  # plot gates
@@ -45,7 +48,7 @@ def add_parsers(subparsers) -> None:
 
 def _add_imitation_parser(trainers, policy: str, help: str, func=None) -> argparse.ArgumentParser:
     p = trainers.add_parser(policy, help=help,
-                            description="Train a pose diffusion policy; writes FILE.safetensors and FILE.json.",
+                            description="Train a diffusion policy; writes FILE.safetensors and FILE.json.",
                             formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     p.add_argument("--dataset", required=True,
                    help="demo dataset: a Minari id (insertbench demos, e.g. insertbench/usbc/scripted-v1), folder or file")
@@ -64,18 +67,21 @@ def _add_imitation_parser(trainers, policy: str, help: str, func=None) -> argpar
 
 def cmd_train(args) -> int:
     try:
-        from insertbench.policies.posedp.checkpoint import save_checkpoint
-        from insertbench.policies.posedp.config import PoseDPConfig
         from insertbench.policies.posedp.data import training_pairs
-        from insertbench.policies.posedp.train import train
     except ImportError as e:
         raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
     torch = set_torch_threads(args.threads)
     print(f"train {args.policy}: {torch.get_num_threads()} torch thread{'s' * (torch.get_num_threads() != 1)}",
           file=sys.stderr)
     demos, env_id = load_dataset_demos(args.dataset)
-    config = PoseDPConfig.for_size(args.size, encoder=TRAINABLE[args.policy], n_action_steps=args.n_action_steps)
-    tc, out, state = training_run(args, lambda: training_pairs(demos, config.horizon)[0].shape[0])
+    try:
+        config, train, save_checkpoint = _trainer(args.policy, args.size, args.n_action_steps)
+    except ImportError as e:
+        raise SystemExit(f"training needs the policy extra ({e}): pip install 'insertbench[policy]'") from e
+    # --epochs counts training pairs: PoseDP's, or one per demonstrated step (RISE-like).
+    n_samples = ((lambda: sum(demo.n_steps for demo in demos)) if args.policy == "rise"
+                 else (lambda: training_pairs(demos, config.horizon)[0].shape[0]))
+    tc, out, state = training_run(args, n_samples)
     try:
         result = train(demos, config, tc, progress=not args.quiet, desc=f"train {args.policy} ({args.size})",
                        state_path=state)
@@ -86,3 +92,18 @@ def cmd_train(args) -> int:
     state.unlink(missing_ok=True)
     report_training(args, training, out)
     return 0
+
+
+def _trainer(policy: str, size: str, n_action_steps: int):
+    """(model config, train function, save_checkpoint function) of ``policy``."""
+    if policy == "rise":
+        from insertbench.policies.rise.checkpoint import save_checkpoint
+        from insertbench.policies.rise.config import RiseConfig
+        from insertbench.policies.rise.train import train
+
+        return RiseConfig.for_size(size, n_action_steps=n_action_steps), train, save_checkpoint
+    from insertbench.policies.posedp.checkpoint import save_checkpoint
+    from insertbench.policies.posedp.config import PoseDPConfig
+    from insertbench.policies.posedp.train import train
+
+    return PoseDPConfig.for_size(size, encoder=TRAINABLE[policy], n_action_steps=n_action_steps), train, save_checkpoint

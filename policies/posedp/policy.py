@@ -26,6 +26,13 @@ from insertbench.policies.posedp.normalizer import PoseNormalizer
 BACKENDS = ("torch", "onnx")  # what runs the sampler (ONNX Runtime: the optional extra "onnx")
 
 
+def episode_generators(task_infos: list[TaskInfo], env_id: str | None) -> list[torch.Generator]:
+    """One sampler generator per episode, seeded from its ``task_info.seed``, after checking
+    that every episode is of ``env_id``, the task the checkpoint was trained on (None: any)."""
+    refuse_other_tasks(env_id, task_infos)
+    return [torch.Generator().manual_seed(t.seed) for t in task_infos]
+
+
 class PoseDiffusionPolicy:
     """One model. With ``env_id`` (the task it was trained on) it refuses episodes of any
     other task: a USB-C model run on the plug task would be a silently wrong result."""
@@ -63,8 +70,7 @@ class PoseDiffusionPolicy:
         self.reset_batch([task_info])
 
     def reset_batch(self, task_infos: list[TaskInfo]) -> None:
-        refuse_other_tasks(self.env_id, task_infos)
-        self.episode_generators = [torch.Generator().manual_seed(t.seed) for t in task_infos]
+        self.episode_generators = episode_generators(task_infos, self.env_id)
         self.executor.reset(task_infos[0], n_slots=len(task_infos))
 
     def act(self, obs: dict[str, np.ndarray]) -> np.ndarray:

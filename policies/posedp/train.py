@@ -74,7 +74,8 @@ def fit(model: PoseDiffusionModel, n: int, batch: Callable[[torch.Tensor], tuple
         save_every: int = 200) -> tuple[np.ndarray, float]:
     """The optimisation loop of any pose diffusion model: ``batch(idx)`` -> (obs, chunk) of
     the ``n`` training pairs ``idx``; ``run`` identifies the training for the state file.
-    Leaves the EMA weights in ``model``; -> (losses per step, seconds)."""
+    Leaves the EMA weights in ``model``, in eval mode; -> (losses per step, seconds)."""
+    model.train()
     generator = torch.Generator().manual_seed(train_config.seed)  # batches and diffusion noise
     optimizer = torch.optim.AdamW(model.parameters(), lr=train_config.lr, betas=(0.95, 0.999),
                                   weight_decay=train_config.weight_decay)
@@ -105,6 +106,7 @@ def fit(model: PoseDiffusionModel, n: int, batch: Callable[[torch.Tensor], tuple
                         seconds_before + time.perf_counter() - start)
     seconds = seconds_before + time.perf_counter() - start
     ema.copy_to(model.parameters())
+    model.eval()
     return losses, seconds
 
 

@@ -9,6 +9,7 @@ import pytest
 import torch
 
 from insertbench.demos import DemoConfig, generate_demos
+from policy_test_data import dataset_folder
 
 DEMO_CONFIG = DemoConfig("InsertBench/MetalPart-0.03mm-v1", n=1, seed=0, pose_noise="none", human_like=None)
 CLOUD_DEMO_CONFIG = dataclasses.replace(DEMO_CONFIG, obs_mode="pose+pointcloud")
@@ -24,7 +25,7 @@ def expert_demo():
 def demo_dataset(expert_demo, tmp_path_factory):
     """``expert_demo`` saved as a Minari dataset in a temporary folder; the dataset's folder
     (what ``--dataset`` takes besides an id, without MINARI_DATASETS_PATH set)."""
-    return _dataset_folder(DEMO_CONFIG, expert_demo, tmp_path_factory)
+    return dataset_folder(DEMO_CONFIG, expert_demo, tmp_path_factory)
 
 
 @pytest.fixture(scope="session")
@@ -36,18 +37,7 @@ def cloud_demo():
 
 @pytest.fixture(scope="session")
 def cloud_dataset(cloud_demo, tmp_path_factory):
-    return _dataset_folder(CLOUD_DEMO_CONFIG, cloud_demo, tmp_path_factory)
-
-
-def _dataset_folder(config: DemoConfig, demo, tmp_path_factory) -> str:
-    import minari
-
-    from insertbench.demos import Generated, save_dataset
-
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari")))
-        ds_id = save_dataset(Generated(config, [demo])).id
-        return str(minari.storage.get_dataset_path(ds_id))
+    return dataset_folder(CLOUD_DEMO_CONFIG, cloud_demo, tmp_path_factory)
 
 
 @pytest.fixture

@@ -4,6 +4,7 @@ matters (act_helpers has the synthetic ones, where only shapes and bookkeeping d
 import pytest
 
 from insertbench.demos import DemoConfig, generate_demos
+from policy_test_data import dataset_folder
 
 IMAGES_DEMO_CONFIG = DemoConfig("InsertBench/MetalPart-0.03mm-v1", n=1, seed=0, pose_noise="none", human_like=None,
                                 obs_mode="images")
@@ -18,11 +19,4 @@ def images_demo():
 @pytest.fixture(scope="session")
 def images_dataset(images_demo, tmp_path_factory):
     """``images_demo`` as a Minari dataset; the dataset's folder."""
-    import minari
-
-    from insertbench.demos import Generated, save_dataset
-
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari")))
-        ds_id = save_dataset(Generated(IMAGES_DEMO_CONFIG, [images_demo])).id
-        return str(minari.storage.get_dataset_path(ds_id))
+    return dataset_folder(IMAGES_DEMO_CONFIG, images_demo, tmp_path_factory)

@@ -6,6 +6,7 @@ import gymnasium as gym
 import pytest
 
 from insertbench.demos import DemoConfig, generate_demos
+from policy_test_data import dataset_folder
 
 # tests/policies/conftest.py's DEMO_CONFIG with the crops.
 RGBD_CONFIG = DemoConfig("InsertBench/MetalPart-0.03mm-v1", n=1, seed=0, pose_noise="none", human_like=None,
@@ -29,11 +30,4 @@ def K_full():
 @pytest.fixture(scope="session")
 def rgbd_dataset(rgbd_demo, tmp_path_factory):
     """``rgbd_demo`` saved as a Minari dataset; its folder (what ``--dataset`` takes)."""
-    import minari
-
-    from insertbench.demos import Generated, save_dataset
-
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("MINARI_DATASETS_PATH", str(tmp_path_factory.mktemp("minari-rgbd")))
-        ds_id = save_dataset(Generated(RGBD_CONFIG, [rgbd_demo])).id
-        return str(minari.storage.get_dataset_path(ds_id))
+    return dataset_folder(RGBD_CONFIG, rgbd_demo, tmp_path_factory)

@@ -550,15 +550,17 @@ class InsertionEnv(gym.Env):
     def _camera_frames(self, depth: bool) -> dict:
         """``front_rgb`` (the whole front view) and ``wrist_rgb`` at ``image_size``, with
         ``depth`` also ``front_depth`` / ``wrist_depth``: the one place the two cameras'
-        frames are made, so image sensor noise on the colour goes here. Depth gets the
-        profile's depth noise, as the crop's does."""
+        frames are made. The colour gets the image sensor noise and the depth the profile's
+        depth noise, as the crop's do; every colour draw comes before any depth draw, so
+        ``images`` and ``images+depth`` give the same colour frames."""
         prof, out = self.noise_profile, {}
-        for camera, camera_id in ((CAMERAS[0], self.ids.camera), (CAMERAS[1], self.ids.wrist_camera)):
-            rgb, z = self._camera_renderer.render_camera(self.data, camera_id)
+        frames = {camera: self._camera_renderer.render_camera(self.data, camera_id)
+                  for camera, camera_id in ((CAMERAS[0], self.ids.camera), (CAMERAS[1], self.ids.wrist_camera))}
+        for camera, (rgb, _) in frames.items():
             # Both cameras taken as 640-pixel-wide sensors like the front one (sim/camera.py).
             out[f"{camera}_rgb"] = apply_image_noise(rgb, self._image_rng, self.image_noise, self.image_size[0] / 640)
-            if depth:
-                out[f"{camera}_depth"] = noisy_depth(z, *prof.depth_sigma, prof.depth_edge_dropout, self._image_rng)
+        for camera, (_, z) in frames.items() if depth else ():
+            out[f"{camera}_depth"] = noisy_depth(z, *prof.depth_sigma, prof.depth_edge_dropout, self._image_rng)
         return out
 
     def _crop_of(self, T_c_s: np.ndarray, T_c_t: np.ndarray):

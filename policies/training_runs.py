@@ -62,11 +62,17 @@ def training_run(args, n_samples) -> tuple:
 
     steps = args.steps if args.epochs is None else steps_for_epochs(args.epochs, n_samples(), args.batch_size)
     tc = TrainConfig(steps=steps, batch_size=args.batch_size, lr=args.lr, seed=args.seed)
+    return (tc, *run_paths(args))
+
+
+def run_paths(args) -> tuple[Path, Path]:
+    """(checkpoint path, training-state path) of the command line; without ``--resume`` an
+    old state is removed (a fresh run)."""
     out = Path(args.out) if args.out else default_checkpoint_path(args.policy, args.dataset, args.size, args.seed)
     state = out.with_suffix(".train-state.pt")
     if state.exists() and not args.resume:
         state.unlink()
-    return tc, out, state
+    return out, state
 
 
 def training_record(args, tc, result, env_id: str, n_demos: int, threads: int, **extra) -> dict:

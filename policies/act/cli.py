@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-from insertbench.policies.training_runs import (add_run_options, default_checkpoint_path, load_dataset_demos,
-                                                set_torch_threads)
+from insertbench.policies.training_runs import (add_run_options, load_dataset_demos, run_paths, set_torch_threads,
+                                                training_record)
 
 
 def add_parser(trainers) -> None:
@@ -50,21 +49,14 @@ def cmd_train_act(args) -> int:
                             seed=args.seed)
     except ValueError as e:
         raise SystemExit(str(e)) from None
-    out = Path(args.out) if args.out else default_checkpoint_path("act", args.dataset, args.size, args.seed)
-    state = out.with_suffix(".train-state.pt")
-    if state.exists() and not args.resume:
-        state.unlink()  # a fresh run
+    out, state = run_paths(args)
     print(f"train act: {torch.get_num_threads()} torch thread(s), {len(demos)} demos", file=sys.stderr)
     try:
         result = train_act(demos, config, tc, progress=not args.quiet, desc=f"train act ({args.size})",
                            state_path=state)
     except ValueError as e:
         raise SystemExit(str(e)) from e
-    training = {**tc.to_dict(), "policy": "act", "size": args.size, "dataset": args.dataset, "env_id": env_id,
-                "n_demos": len(demos), "n_samples": result.n_samples,
-                "epochs": steps * tc.batch_size / result.n_samples,
-                "seconds": round(result.seconds, 1), "torch_threads": torch.get_num_threads(),
-                "final_loss": float(result.losses[-min(100, steps):].mean())}
+    training = training_record(args, tc, result, env_id, len(demos), torch.get_num_threads())
     save_act_checkpoint(out, result.model, result.normalizers, training)
     state.unlink(missing_ok=True)
     print(f"act ({args.size}): {steps} steps ({training['epochs']:.1f} epochs) in {result.seconds:.0f} s, "

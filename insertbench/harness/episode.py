@@ -11,13 +11,14 @@ from __future__ import annotations
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from insertbench import se3
 from insertbench.env import FAILURE_CLASSES as ENV_FAILURE_CLASSES
 from insertbench.harness.protocol import GOAL_KEYS, PRIVILEGED_INFO_KEY, TaskInfo, has_finished
+from insertbench.harness.search_metrics import SearchState, advance_on, measures
 
 FAILURE_CLASSES = ENV_FAILURE_CLASSES + ("policy_error",)
 TIMING_FIELDS = ("wall_s", "policy_s")  # wall-clock measurements: differ between identical runs
@@ -53,6 +54,12 @@ class Progress:
     grasp_slip_deg: float = 0.0
     physics_valid: bool = True
     n_projected: int = 0
+    search: SearchState = field(default_factory=SearchState)  # the tip after first contact (search_metrics)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Progress":
+        """The inverse of ``dataclasses.asdict``."""
+        return cls(**(d | {"search": SearchState(**d["search"])}))
 
     def update(self, steps: int, info: dict) -> None:
         self.steps, self.sim_time_s = steps, float(info["sim_time_s"])
@@ -63,6 +70,7 @@ class Progress:
         self.grasp_slip_mm, self.grasp_slip_deg = float(info["grasp_slip_mm"]), float(info["grasp_slip_deg"])
         self.physics_valid = bool(info["physics_valid"])
         self.n_projected = int(info["n_projected"])
+        self.search = advance_on(self.search, info)
 
 
 class Watch:
@@ -87,6 +95,7 @@ def record(job: EpisodeJob, progress: Progress, *, success: bool, failure_class:
     """The results file's episode record."""
     if failure_class is not None and failure_class not in FAILURE_CLASSES:
         raise ValueError(f"unknown failure class {failure_class!r}")
+    end_s = progress.sim_time_s if success_time_s is None else success_time_s
     return {"env_id": job.env_id, "split": job.split, "index": job.index, "seed": job.seed,
             "policy_seed": job.policy_seed, "success": bool(success), "failure_class": failure_class,
             "failure_message": failure_message, "steps": progress.steps, "sim_time_s": progress.sim_time_s,
@@ -96,7 +105,7 @@ def record(job: EpisodeJob, progress: Progress, *, success: bool, failure_class:
             "max_wall_penetration_um": progress.max_wall_penetration_um, "grasp_slip_mm": progress.grasp_slip_mm,
             "grasp_slip_deg": progress.grasp_slip_deg, "physics_valid": progress.physics_valid,
             "n_projected": progress.n_projected, "batch_fallback": job.batch_fallback,
-            "wall_s": wall_s, "policy_s": policy_s}
+            **measures(progress.search, end_s), "wall_s": wall_s, "policy_s": policy_s}
 
 
 def check_action(action, shape: tuple[int, ...]) -> np.ndarray:

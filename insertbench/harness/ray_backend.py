@@ -246,7 +246,7 @@ class RayBackend(Backend):
             rerun_unbatched(a, pending, message)
         elif a.jobs:
             elapsed = time.monotonic() - a.job_started
-            progress = Progress(**a.last_status["progress"])
+            progress = Progress.from_dict(a.last_status["progress"])
             on_result(record(a.jobs[0], progress, success=False, failure_class="policy_error",
                              failure_message=message, success_time_s=None, wall_s=elapsed,
                              policy_s=min(elapsed, self.config.step_timeout_s)))

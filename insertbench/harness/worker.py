@@ -26,15 +26,17 @@ import sys
 import threading
 import time
 import traceback
-from dataclasses import dataclass, field
+from dataclasses import astuple, dataclass, field, fields
 
 from insertbench.gl import RenderingUnavailable
 from insertbench.harness.episode import Progress, Watch
+from insertbench.harness.search_metrics import SearchState
 
 # Shared slots (a multiprocessing RawArray of doubles).
 (DEADLINE, PHASE, STEPS, SIM_TIME, DEPTH, LATERAL, PENETRATION, VALID, PROJECTED, WALL_PENETRATION, SLIP_MM,
  SLIP_DEG) = range(12)
-N_SHARED = 12
+SEARCH = slice(12, 12 + len(fields(SearchState)))  # the search measures' state, as its floats
+N_SHARED = SEARCH.stop
 PHASES = ("idle", "load", "reset", "act", "finished", "reset_batch", "act_batch", "finished_batch")
 SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 
@@ -57,6 +59,7 @@ class SharedWatch(Watch):
 
     def __init__(self, shared, config: WorkerConfig):
         self.shared, self.config = shared, config
+        self.progress(Progress())  # not the zeros the array starts as (a zero contact time is a contact)
 
     def begin(self, phase: str, step: int = 0) -> None:
         limit = self.config.load_timeout_s if phase == "load" else self.config.step_timeout_s
@@ -73,6 +76,7 @@ class SharedWatch(Watch):
         s[STEPS], s[SIM_TIME], s[DEPTH], s[LATERAL] = p.steps, p.sim_time_s, p.final_depth_mm, p.lateral_error_mm
         s[PENETRATION], s[VALID], s[PROJECTED] = p.max_penetration_um, float(p.physics_valid), p.n_projected
         s[WALL_PENETRATION], s[SLIP_MM], s[SLIP_DEG] = p.max_wall_penetration_um, p.grasp_slip_mm, p.grasp_slip_deg
+        s[SEARCH] = astuple(p.search)
 
 
 def progress_of(shared) -> Progress:
@@ -81,7 +85,7 @@ def progress_of(shared) -> Progress:
     return Progress(steps=int(s[STEPS]), sim_time_s=s[SIM_TIME], final_depth_mm=s[DEPTH], lateral_error_mm=s[LATERAL],
                     max_penetration_um=s[PENETRATION], max_wall_penetration_um=s[WALL_PENETRATION],
                     grasp_slip_mm=s[SLIP_MM], grasp_slip_deg=s[SLIP_DEG], physics_valid=bool(s[VALID]),
-                    n_projected=int(s[PROJECTED]))
+                    n_projected=int(s[PROJECTED]), search=SearchState(*s[SEARCH]))
 
 
 def phase_of(shared) -> str:

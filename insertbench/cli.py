@@ -24,7 +24,9 @@ from insertbench.reproduce import cli as reproduce_cli
 COMMAND_GROUP = "insertbench.commands"
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The ``insertbench`` command line with every subcommand (insertbench reproduce checks
+    its recipes' commands against it)."""
     parser = argparse.ArgumentParser(prog="insertbench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -34,7 +36,11 @@ def main(argv=None) -> int:
     reproduce_cli.add_parsers(sub)  # reproduce
     for command in entry_points(group=COMMAND_GROUP):  # train posedp|spot (torch only when it runs)
         command.load()(sub)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
     return args.func(args)
 
 

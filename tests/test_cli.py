@@ -17,7 +17,7 @@ from insertbench.harness.seeds import episode_seeds
     (["eval", "--resume"], "resume needs"), (["eval", "--policy-kwargs", "[1]"], "JSON object"),
     (["eval", "--seeds", "salted"], "INSERTBENCH_SEED_SALT"),
     (["eval", "--address", "head:6379"], "it needs backend 'ray'"),
-    (["reproduce", "--methods", "act"], "no training recipe for act"),
+    (["reproduce", "--methods", "nope"], "no training recipe for nope"),
     (["reproduce", "--episodes", "0"], "demos and episodes must be >= 1"),
 ])
 def test_bad_arguments_exit_with_a_message(argv, message, monkeypatch):

@@ -17,14 +17,18 @@ def add_parsers(sub) -> None:
                                    "stage resumes after a kill (--resume).")
     r.add_argument("--profile", choices=sorted(PROFILES), default="quick",
                    help="quick: 3 tasks, fewer training steps, 16 episodes per cell; full: the protocol")
-    r.add_argument("--methods", default="", help="comma-separated methods (default: every registered recipe)")
+    r.add_argument("--methods", default="",
+                   help="comma-separated methods (default: the profile's, quick posedp,spot; full every "
+                        "registered recipe)")
     r.add_argument("--tasks", default=None, help="'all' or comma-separated ids instead of the profile's")
     r.add_argument("--out", default="reproduction", help="folder of the run (default %(default)s)")
     r.add_argument("--resume", action="store_true", help="continue the run in --out")
     r.add_argument("--workers", type=int, default=default_workers(),
                    help="parallel trainings / demonstrations / episode workers (default %(default)s)")
-    r.add_argument("--demos", type=int, default=None, help="demonstrations per task instead of the profile's")
-    r.add_argument("--steps", type=int, default=None, help="training steps for every method instead of the recipes'")
+    r.add_argument("--demos", type=int, default=None,
+                   help="demonstrations per task for every method instead of the profile's and the recipes' own")
+    r.add_argument("--steps", type=int, default=None,
+                   help="training (and pre-stage) steps for every method instead of the recipes'")
     r.add_argument("--episodes", type=int, default=None, help="episodes per task and split instead of the profile's")
     r.add_argument("--max-steps", type=int, default=None, help="cut every episode (smoke runs only)")
     r.add_argument("--list", action="store_true", help="list the registered recipes and profiles, and exit")
@@ -42,9 +46,15 @@ def cmd_reproduce(args) -> int:
 
     if args.list:
         for method, recipe in load_recipes().items():
-            print(f"{method:10s} steps {recipe.steps}  paper rows {recipe.paper_rows}  {recipe.description}")
+            ds = recipe.dataset
+            count = "the profile's count" if ds is None or ds.demos is None else f"{ds.demos} per task"
+            demos = "none" if ds is None else f"{ds.obs_mode}, {count}"
+            pre = "" if recipe.pretrain is None else f"  pre-stage {recipe.pretrain.name} {recipe.pretrain.steps}"
+            print(f"{method:10s} steps {recipe.steps}  demos {demos}{pre}  paper rows {recipe.paper_rows}  "
+                  f"{recipe.description}")
         for name, p in PROFILES.items():
-            print(f"profile {name}: {len(p.tasks)} tasks, {p.demos} demos, {p.episodes} episodes per cell; {p.note}")
+            print(f"profile {name}: {len(p.tasks)} tasks, {p.demos} demos, {p.episodes} episodes per cell, "
+                  f"methods {','.join(p.methods) or 'every recipe'}; {p.note}")
         return 0
     try:
         profile = PROFILES[args.profile]
@@ -54,6 +64,8 @@ def cmd_reproduce(args) -> int:
             changes["tasks"] = tuple(resolve_tasks(args.tasks))
         if changes:
             note = f"the {profile.name} profile with {', '.join(f'{k} {v}' for k, v in sorted(changes.items()))}"
+            if args.demos is not None:
+                changes["recipe_demos"] = False  # --demos: every method's count
             profile = dataclasses.replace(profile, custom=True, note=note, **changes)
         methods = tuple(m for m in args.methods.split(",") if m)
         tables = reproduce(ReproduceConfig(out=args.out, profile=profile, methods=methods, workers=args.workers,

@@ -3,6 +3,7 @@ one folder, every stage resumable after a kill and none redone once finished.
 
     DIR/reproduce.json          the run's profile, methods and recipes (a resume must match)
     DIR/datasets/               the demonstrations (MINARI_DATASETS_PATH of every stage)
+    DIR/pretrained/             the output of each pre-stage (<name>.safetensors; Recipe.pretrain)
     DIR/checkpoints/<method>/   one checkpoint per task (<Task>.safetensors)
     DIR/results/<method>.json   one results file per method (insertbench eval's)
     DIR/tables.md               Tables I-IV, "ours [Wilson 95 %] / paper" (insertbench.reproduce.tables)
@@ -10,7 +11,8 @@ one folder, every stage resumable after a kill and none redone once finished.
     DIR/timings.json            wall seconds of every unit of work
 
 Each stage reuses its command's own resumption: ``insertbench demos --resume`` (finished
-attempts kept, a finished dataset kept), ``insertbench train ... --resume`` (the state of
+attempts kept, a finished dataset kept), a pre-stage's output kept once written (a killed
+one is rerun), ``insertbench train ... --resume`` (the state of
 every 200 steps; a checkpoint already there is never retrained), and ``evaluate`` with
 ``resume`` (the episode log; a finished results file is returned as it is). Demonstrations
 and trainings run as commands on the backend (one CPU each, as many at a time as there are
@@ -32,8 +34,8 @@ from insertbench.harness.backends import Backend, Command
 from insertbench.harness.leaderboard import REPRODUCTION_MANIFEST as MANIFEST
 from insertbench.harness.runner import EvalConfig, default_workers, evaluate, make_backend
 from insertbench.reproduce.profiles import Profile
-from insertbench.reproduce.progress import Progress
-from insertbench.reproduce.recipes import Recipe, load_recipes
+from insertbench.reproduce.progress import STAGES, WITHOUT_PRETRAIN, Progress
+from insertbench.reproduce.recipes import PreStage, Recipe, load_recipes
 from insertbench.reproduce.tables import render_tables
 
 TABLES_MD, TIMINGS = "tables.md", "timings.json"
@@ -48,7 +50,7 @@ class ReproduceError(RuntimeError):
 class ReproduceConfig:
     out: Path
     profile: Profile
-    methods: tuple[str, ...] = ()  # () : every registered recipe
+    methods: tuple[str, ...] = ()  # (): the profile's (Profile.methods; () there: every registered recipe)
     workers: int = field(default_factory=default_workers)
     backend: str = "local"
     address: str | None = None
@@ -61,8 +63,9 @@ def task_name(env_id: str) -> str:
 
 
 def manifest_for(config: ReproduceConfig, recipes: dict[str, Recipe]) -> dict:
+    demos = {m: None if r.dataset is None else config.profile.demos_for(r.dataset) for m, r in recipes.items()}
     return {"insertbench_version": insertbench.__version__, "profile": config.profile.to_dict(),
-            "methods": list(recipes), "recipes": {m: r.to_dict() for m, r in recipes.items()}}
+            "methods": list(recipes), "recipes": {m: r.to_dict() for m, r in recipes.items()}, "demos": demos}
 
 
 def select_recipes(methods: tuple[str, ...], available: dict[str, Recipe] | None = None) -> dict[str, Recipe]:
@@ -75,21 +78,37 @@ def select_recipes(methods: tuple[str, ...], available: dict[str, Recipe] | None
     return {m: available[m] for m in methods}
 
 
+def pre_stages(recipes: dict[str, Recipe]) -> dict[str, PreStage]:
+    """The pre-stages of ``recipes`` by name, each once (ValueError for two different ones of one name)."""
+    out: dict[str, PreStage] = {}
+    for recipe in recipes.values():
+        pre = recipe.pretrain
+        if pre is None:
+            continue
+        if pre.name in out and out[pre.name] != pre:
+            raise ValueError(f"recipe {recipe.method}: its pre-stage {pre.name!r} differs from another recipe's "
+                             "of that name (recipes share a pre-stage by naming an equal one)")
+        out[pre.name] = pre
+    return out
+
+
 def reproduce(config: ReproduceConfig, recipes: dict[str, Recipe] | None = None) -> Path:
     """Run (or continue) the reproduction; returns the path of tables.md."""
-    recipes = select_recipes(config.methods, recipes)
+    recipes = select_recipes(config.methods or config.profile.methods, recipes)
     if not recipes:
         raise ValueError("no method to reproduce: no training recipe is registered (entry points insertbench.recipes)")
-    for recipe in recipes.values():
-        if config.profile.steps is None:
-            recipe.steps_for(config.profile.name)  # every recipe has this profile's steps
+    if config.profile.steps is None:  # every recipe and pre-stage has this profile's steps
+        for owner in (*recipes.values(), *pre_stages(recipes).values()):
+            owner.steps_for(config.profile.name)
     out = Path(config.out)
     manifest = manifest_for(config, recipes)
     _open_folder(out, manifest, config.resume)
     run = _Run(config, recipes, out)
+    run.check_commands()
     backend = make_backend(config.backend, config.workers, config.address)
     try:
         run.demos(backend)
+        run.pretrain(backend)
         run.train(backend)
         run.evaluate(backend)
     finally:
@@ -117,14 +136,20 @@ def _open_folder(out: Path, manifest: dict, resume: bool) -> None:
 class _Run:
     def __init__(self, config: ReproduceConfig, recipes: dict[str, Recipe], out: Path):
         self.config, self.recipes, self.out, self.profile = config, recipes, out, config.profile
-        self.progress = Progress(enabled=config.progress)
+        self.pre_stages = pre_stages(recipes)
+        self.progress = Progress(enabled=config.progress, names=STAGES if self.pre_stages else WITHOUT_PRETRAIN)
         self.datasets = out / "datasets"
         self.env = {"MINARI_DATASETS_PATH": str(self.datasets.resolve())}
         self.timings = self._load_timings()
         p, n_rec = self.profile, len(recipes)
-        obs_modes = {r.dataset.obs_mode for r in recipes.values() if r.dataset is not None}
-        self.progress.plan("demos", len(obs_modes) * len(p.tasks), len(obs_modes) * len(p.tasks) * p.demos
-                           * ATTEMPTS_PER_DEMO, config.workers)
+        # (observation mode, demonstrations per task) of each dataset: recipes that agree share it.
+        self.dataset_kinds = sorted({(r.dataset.obs_mode, p.demos_for(r.dataset))
+                                     for r in recipes.values() if r.dataset is not None})
+        self.progress.plan("demos", len(self.dataset_kinds) * len(p.tasks),
+                           sum(n for _, n in self.dataset_kinds) * len(p.tasks) * ATTEMPTS_PER_DEMO, config.workers)
+        if self.pre_stages:
+            self.progress.plan("pretrain", len(self.pre_stages), sum(map(self._steps, self.pre_stages.values())),
+                               config.workers)
         self.progress.plan("train", n_rec * len(p.tasks), sum(self._steps(r) for r in recipes.values()) * len(p.tasks),
                            config.workers)
         self.progress.plan("eval", n_rec, n_rec * len(p.tasks) * len(p.splits) * p.episodes, config.workers)
@@ -134,37 +159,46 @@ class _Run:
     def demos(self, backend: Backend) -> None:
         from insertbench.demos.dataset import saved_with
 
-        obs_modes = sorted({r.dataset.obs_mode for r in self.recipes.values() if r.dataset is not None})
         commands = []
-        for obs in obs_modes:
+        for obs, n in self.dataset_kinds:
             for task in self.profile.tasks:
-                label = f"{task_name(task)} ({obs}, {self.profile.demos} demos)"
-                units = self.profile.demos * ATTEMPTS_PER_DEMO
+                label = f"{task_name(task)} ({obs}, {n} demos)"
+                units = n * ATTEMPTS_PER_DEMO
                 with _environ(self.env):
-                    done = saved_with(self._demo_config(task, obs))
+                    done = saved_with(self._demo_config(task, obs, n))
                 if done:
                     self.progress.skip("demos", label, units)
                     continue
-                commands.append((Command(label, ("-m", "insertbench", "demos", "--task", task, "--n",
-                                                 str(self.profile.demos), "--obs", obs, "--resume", "--quiet"),
-                                         env=self.env), units))
+                commands.append((Command(label, ("-m", "insertbench", "demos", "--task", task, "--n", str(n),
+                                                 "--obs", obs, "--resume", "--quiet"), env=self.env), units))
         self._run_commands(backend, "demos", commands)
 
-    def train(self, backend: Backend) -> None:
-        from insertbench.demos.dataset import dataset_id
+    def pretrain(self, backend: Backend) -> None:
+        if not self.pre_stages:
+            return
+        commands = []
+        for pre in self.pre_stages.values():
+            out, steps = self.pretrained_path(pre), self._steps(pre)
+            label = f"{pre.name} ({steps} steps)"
+            if out.exists():
+                self.progress.skip("pretrain", label, steps)
+                continue
+            out.parent.mkdir(parents=True, exist_ok=True)
+            commands.append((Command(label, ("-m", "insertbench", *self._pre_argv(pre)), env=self.env), steps))
+        self._run_commands(backend, "pretrain", commands)
 
+    def train(self, backend: Backend) -> None:
         commands = []
         for recipe in self.recipes.values():
             for task in self.profile.tasks:
-                out = self.checkpoint_dir(recipe) / f"{task_name(task)}{recipe.checkpoint_suffix}"
-                label, steps = f"{recipe.method} {task_name(task)} ({self._steps(recipe)} steps)", self._steps(recipe)
+                out, steps = self.checkpoint_path(recipe, task), self._steps(recipe)
+                label = f"{recipe.method} {task_name(task)} ({steps} steps)"
                 if out.exists():
                     self.progress.skip("train", label, steps)
                     continue
                 out.parent.mkdir(parents=True, exist_ok=True)
-                ds = None if recipe.dataset is None else dataset_id(task, recipe.dataset.obs_mode, n=self.profile.demos)
-                argv = ("-m", "insertbench", *recipe.train_argv(task=task, dataset=ds, steps=steps, out=str(out)))
-                commands.append((Command(label, argv, env=self.env), steps))
+                commands.append((Command(label, ("-m", "insertbench", *self._train_argv(recipe, task)), env=self.env),
+                                 steps))
         self._run_commands(backend, "train", commands)
 
     def evaluate(self, backend: Backend) -> None:
@@ -199,19 +233,51 @@ class _Run:
         return path
 
     # ----------------------------------------------------------------- helpers
+    def check_commands(self) -> None:
+        """Every pre-stage's and training's command parses on the ``insertbench`` command line
+        (ReproduceError otherwise): a recipe's typo fails here, not after its demonstrations."""
+        from insertbench.cli import build_parser
+
+        parser = build_parser()
+        argvs = [(f"pre-stage {pre.name}", self._pre_argv(pre)) for pre in self.pre_stages.values()]
+        argvs += [(f"recipe {r.method}", self._train_argv(r, self.profile.tasks[0])) for r in self.recipes.values()]
+        for owner, argv in argvs:
+            try:
+                parser.parse_args(argv)
+            except SystemExit:  # argparse said why on stderr
+                raise ReproduceError(f"{owner}: its command does not parse: insertbench {' '.join(argv)}") from None
+
     def checkpoint_dir(self, recipe: Recipe) -> Path:
         return self.out / "checkpoints" / recipe.method
 
     def results_path(self, method: str) -> Path:
         return self.out / "results" / f"{method}.json"
 
-    def _steps(self, recipe: Recipe) -> int:
-        return self.profile.steps if self.profile.steps is not None else recipe.steps_for(self.profile.name)
+    def pretrained_path(self, pre: PreStage) -> Path:
+        return self.out / "pretrained" / f"{pre.name}{pre.output_suffix}"
 
-    def _demo_config(self, task: str, obs: str):
+    def checkpoint_path(self, recipe: Recipe, task: str) -> Path:
+        return self.checkpoint_dir(recipe) / f"{task_name(task)}{recipe.checkpoint_suffix}"
+
+    def _train_argv(self, recipe: Recipe, task: str) -> tuple[str, ...]:
+        from insertbench.demos.dataset import dataset_id
+
+        ds = None if recipe.dataset is None else dataset_id(task, recipe.dataset.obs_mode,
+                                                            n=self.profile.demos_for(recipe.dataset))
+        pretrained = None if recipe.pretrain is None else str(self.pretrained_path(recipe.pretrain))
+        return recipe.train_argv(task=task, dataset=ds, steps=self._steps(recipe),
+                                 out=str(self.checkpoint_path(recipe, task)), pretrained=pretrained)
+
+    def _pre_argv(self, pre: PreStage) -> tuple[str, ...]:
+        return pre.argv(steps=self._steps(pre), out=str(self.pretrained_path(pre)))
+
+    def _steps(self, owner: Recipe | PreStage) -> int:
+        return self.profile.steps if self.profile.steps is not None else owner.steps_for(self.profile.name)
+
+    def _demo_config(self, task: str, obs: str, n: int):
         from insertbench.demos.generate import DemoConfig
 
-        return DemoConfig(task, n=self.profile.demos, obs_mode=obs)  # the defaults of `insertbench demos`
+        return DemoConfig(task, n=n, obs_mode=obs)  # the defaults of `insertbench demos`
 
     def _run_commands(self, backend: Backend, stage: str, commands: list) -> None:
         self.progress.start(stage, ", ".join(c.label for c, _ in commands[: self.config.workers]) or "nothing to run")

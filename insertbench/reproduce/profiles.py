@@ -1,13 +1,17 @@
 """Reproduction profiles: how much of the paper's protocol ``insertbench reproduce`` runs.
 
 - ``full``: the protocol of the leaderboard (docs/protocol.md): all six tasks, 10
-  demonstrations per task, each recipe's full training, 100 episodes per task and split
-  (``id`` and ``ood``) on the public seeds.
+  demonstrations per task (a recipe with its own count keeps it: ACT's and the RISE-like's
+  50), each recipe's full training, 100 episodes per task and split (``id`` and ``ood``) on
+  the public seeds; every registered recipe unless ``--methods`` says otherwise.
 - ``quick``: three tasks spanning the clearances (Plug, MetalPart 0.08 mm, USB-C), the same
-  10 demonstrations, each recipe's ``quick`` training (fewer steps: its numbers are biased
-  low, not only less certain), 16 episodes per cell (a Wilson 95 % interval about ±22
-  points wide at 50 %), sized to finish within about 45 minutes on 2 cores for PoseDP and
-  SPOT-style (docs/reproduce.md, "Cost"). Its tables say so.
+  demonstrations as ``full`` (the 50 of ACT and the RISE-like too: the paper gives them five
+  times the pose methods' demonstrations, and recording them costs far less than their
+  training), each recipe's ``quick`` training (fewer steps: its numbers are biased low, not
+  only less certain), 16 episodes per cell (a Wilson 95 % interval about ±22 points wide at
+  50 %), sized to finish within about 45 minutes on 2 cores for its default methods, PoseDP
+  and SPOT-style (docs/reproduce.md, "Cost"); the others run through ``--methods``. Its
+  tables say so.
 
 A profile can be changed field by field (``dataclasses.replace``; the command's
 ``--tasks``, ``--demos``, ``--steps``, ``--episodes``, ``--max-steps``); the run's
@@ -25,11 +29,13 @@ from insertbench.tasks import SPLITS, registered_ids
 class Profile:
     name: str  # the recipes' steps are looked up by this name (Recipe.steps)
     tasks: tuple[str, ...]
-    demos: int  # successful demonstrations per task
+    demos: int  # successful demonstrations per task, for a recipe without its own count (DatasetSpec.demos)
     episodes: int  # per task and split
     splits: tuple[str, ...] = ("id", "ood")
     steps: int | None = None  # training steps for every method; None: each recipe's for ``name``
     max_steps: int | None = None  # cut every episode (smoke runs; the leaderboard rejects such files)
+    methods: tuple[str, ...] = ()  # the methods run without --methods; (): every registered recipe
+    recipe_demos: bool = True  # a recipe's own count applies; False (--demos): ``demos`` for every method
     custom: bool = False  # changed from the named profile
     note: str = ""
 
@@ -45,6 +51,10 @@ class Profile:
         if self.steps is not None and self.steps < 1 or self.max_steps is not None and self.max_steps < 1:
             raise ValueError(f"profile {self.name}: steps and max_steps must be >= 1 or None")
 
+    def demos_for(self, dataset) -> int:
+        """Demonstrations per task of a recipe's ``DatasetSpec``."""
+        return dataset.demos if self.recipe_demos and dataset.demos is not None else self.demos
+
     def to_dict(self) -> dict:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
@@ -54,7 +64,7 @@ QUICK_TASKS = ("InsertBench/Plug-v1", "InsertBench/MetalPart-0.08mm-v1", "Insert
 PROFILES = {
     "full": Profile("full", tuple(registered_ids()), demos=10, episodes=100,
                     note="the paper's protocol as the leaderboard uses it"),
-    "quick": Profile("quick", QUICK_TASKS, demos=10, episodes=16,
+    "quick": Profile("quick", QUICK_TASKS, demos=10, episodes=16, methods=("posedp", "spot"),
                      note="a reduced protocol: 3 tasks, 16 episodes per cell (intervals about ±22 points wide), "
                           "and fewer training steps, which bias the success rates low"),
 }

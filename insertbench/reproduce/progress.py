@@ -19,9 +19,15 @@ from dataclasses import dataclass, field
 # 3 attempts, start-up included), a training step of the cpu-size U-Net at batch 80 on one
 # thread (0.27 s; 11 s of start-up per training, spread over its steps here), and an
 # evaluation episode of PoseDP / SPOT-style (23 s for one run to the 30 s limit on MetalPart
-# 0.08 mm, about half that where it succeeds or on Plug's coarser timestep).
-UNIT_COST_S = {"demos": 8.0, "train": 0.28, "eval": 19.0}
-STAGES = ("demos", "train", "eval", "tables")
+# 0.08 mm, about half that where it succeeds or on Plug's coarser timestep), and a step of
+# RPDP's encoder pretraining at batch 32 on one thread (60 steps 49.6 CPU-s against 10 steps
+# 21.4; the rendering of its pairs, some 16 s for 16 pairs with start-up, is not counted).
+# Other policies' training steps cost more (RPDP about 7 times PoseDP's): the estimate
+# rescales itself once the first trainings end.
+UNIT_COST_S = {"demos": 8.0, "pretrain": 0.57, "train": 0.28, "eval": 19.0}
+STAGES = ("demos", "pretrain", "train", "eval", "tables")
+# A run's stages: "pretrain" only where a recipe has a pre-stage (Recipe.pretrain).
+WITHOUT_PRETRAIN = tuple(s for s in STAGES if s != "pretrain")
 
 
 @dataclass
@@ -43,7 +49,13 @@ class _Stage:
 class Progress:
     enabled: bool = True
     stream: object = field(default_factory=lambda: sys.stderr)
-    stages: dict = field(default_factory=lambda: {name: _Stage(name) for name in STAGES})
+    names: tuple[str, ...] = WITHOUT_PRETRAIN  # this run's stages, in STAGES' order
+    stages: dict = field(init=False)
+
+    def __post_init__(self):
+        if not set(self.names) <= set(STAGES):
+            raise ValueError(f"stages must be among {STAGES}, got {self.names}")
+        self.stages = {name: _Stage(name) for name in self.names}
 
     def plan(self, stage: str, items: int, units: float, parallel: int) -> None:
         s = self.stages[stage]
@@ -84,7 +96,7 @@ class Progress:
 
     def left_s(self, stage: str | None = None) -> float:
         ratio = self.speed()
-        names = [stage] if stage else list(STAGES)
+        names = [stage] if stage else list(self.names)
         return sum(ratio * s.estimate_s(max(0.0, s.total_units - s.done_units))
                    for s in (self.stages[n] for n in names))
 
@@ -92,9 +104,9 @@ class Progress:
         if not self.enabled:
             return
         s = self.stages[stage]
-        n = STAGES.index(stage) + 1
+        n = self.names.index(stage) + 1
         counts = f" {s.items_done}/{s.items_total}" if s.items_total else ""
-        print(f"[{n}/{len(STAGES)} {stage}{counts}] {what} · left: stage ~{_fmt(self.left_s(stage))}, "
+        print(f"[{n}/{len(self.names)} {stage}{counts}] {what} · left: stage ~{_fmt(self.left_s(stage))}, "
               f"all ~{_fmt(self.left_s())}", file=self.stream, flush=True)
 
 

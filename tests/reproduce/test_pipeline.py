@@ -1,19 +1,29 @@
 """A tiny reproduction end to end (1 task, 2 demos, 10 training steps, 2 episodes per cell,
 episodes cut at 30 steps): tables.md with the paper's numbers beside ours, the unranked
 leaderboard view, nothing redone on a second --resume, and a run killed between stages
-resumes to the same tables."""
+resumes to the same tables. Then the stages' plumbing with commands recorded, not run: each
+method's demonstration count, datasets shared, a pre-stage run once for the recipes that
+name it and never redone, commands checked against the parser, the profiles' methods."""
 
+import dataclasses
 import json
 import os
 import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from insertbench.cli import main
+from insertbench.demos.dataset import dataset_id
 from insertbench.harness import results
+from insertbench.harness.backends import Backend, CommandResult
 from insertbench.harness.episode import TIMING_FIELDS
+from insertbench.reproduce import pipeline
+from insertbench.reproduce.pipeline import ReproduceConfig, ReproduceError, _Run
+from insertbench.reproduce.profiles import PROFILES
+from insertbench.reproduce.recipes import DatasetSpec, PreStage, Recipe, load_recipes
 
 pytest.importorskip("torch")
 pytest.importorskip("minari")
@@ -87,3 +97,117 @@ def test_a_reproduction_killed_between_stages_resumes_to_the_same_tables(tiny_ru
     episodes = [results.load(run / "results" / "posedp.json")["episodes"] for run in (out, tiny_run)]
     untimed = [[{k: v for k, v in e.items() if k not in TIMING_FIELDS} for e in eps] for eps in episodes]
     assert untimed[0] == untimed[1]  # every episode bit for bit, as an uninterrupted run's
+
+
+# ------------------------------------------------------------------------------------------
+# The stages' plumbing with recipes whose commands are not run: a backend that records each
+# command and writes the file its --out names, as the command would when finished.
+
+PLUG, USBC = "InsertBench/Plug-v1", "InsertBench/USBC-v1"
+ENCODER = PreStage("test-encoder", ("pretrain", "rgbd-encoder", "--steps", "{steps}", "--out", "{out}", "--quiet"),
+                   steps={"quick": 3})
+RPDP = Recipe(method="rpdp", train=("train", "rpdp", "--dataset", "{dataset}", "--steps", "{steps}", "--out", "{out}",
+                                    "--pretrained", "{pretrained}", "--resume"),
+              steps={"quick": 4}, dataset=DatasetSpec("pose+rgbd"), pretrain=ENCODER)
+FAKE_RECIPES = {
+    "rpdp": RPDP,
+    "rpdp-cat": dataclasses.replace(RPDP, method="rpdp-cat", train=tuple(a.replace("rpdp", "rpdp-cat") for a in RPDP.train)),
+    "act": Recipe(method="act", train=("train", "act", "--dataset", "{dataset}", "--steps", "{steps}", "--out", "{out}"),
+                  steps={"quick": 5}, dataset=DatasetSpec("images", demos=4)),
+}
+PROFILE = dataclasses.replace(PROFILES["quick"], tasks=(PLUG, USBC), demos=2)
+
+
+class RecordingBackend(Backend):
+    def __init__(self):
+        self.argvs = []  # the insertbench arguments of every command, in the order they ran
+
+    def run_commands(self, commands, on_done):
+        for cmd in commands:
+            argv = cmd.argv[2:]  # after "-m insertbench"
+            self.argvs.append(argv)
+            if "--out" in argv:
+                Path(argv[argv.index("--out") + 1]).write_bytes(b"done")
+            on_done(cmd, CommandResult(0, 0.0, ""))
+
+
+def _stages(out, profile=PROFILE, recipes=FAKE_RECIPES):
+    """demos -> pretrain -> train of ``recipes`` into ``out``: the commands run, by kind."""
+    run = _Run(ReproduceConfig(out=out, profile=profile, workers=1, progress=True), recipes, out)
+    run.check_commands()
+    backend = RecordingBackend()
+    for stage in (run.demos, run.pretrain, run.train):
+        stage(backend)
+    return {kind: [(i, a) for i, a in enumerate(backend.argvs) if a[0] == kind] for kind in ("demos", "pretrain", "train")}
+
+
+def _arg(argv, flag):
+    return argv[argv.index(flag) + 1]
+
+
+def test_each_method_gets_its_demonstration_count_and_equal_specs_share_a_dataset(tmp_path):
+    ran = _stages(tmp_path / "run")
+    made = sorted((_arg(a, "--task"), _arg(a, "--obs"), _arg(a, "--n")) for _, a in ran["demos"])
+    assert made == [(PLUG, "images", "4"), (PLUG, "pose+rgbd", "2"), (USBC, "images", "4"), (USBC, "pose+rgbd", "2")]
+    datasets = {(a[1], _arg(a, "--out").rsplit("/", 1)[1]): _arg(a, "--dataset") for _, a in ran["train"]}
+    assert datasets[("act", "USBC.safetensors")] == dataset_id(USBC, "images", n=4) == "insertbench/usbc/scripted-images-n4-v1"
+    assert datasets[("rpdp", "Plug.safetensors")] == datasets[("rpdp-cat", "Plug.safetensors")] == \
+        dataset_id(PLUG, "pose+rgbd", n=2)
+    # --demos (recipe_demos False): one count for every method, its own included.
+    ran = _stages(tmp_path / "smoke", dataclasses.replace(PROFILE, recipe_demos=False))
+    assert {(_arg(a, "--obs"), _arg(a, "--n")) for _, a in ran["demos"]} == {("images", "2"), ("pose+rgbd", "2")}
+
+
+def test_a_pre_stage_runs_once_for_its_recipes_before_their_training_and_never_again(tmp_path, capsys):
+    out = tmp_path / "run"
+    ran = _stages(out)
+    encoder = out / "pretrained" / "test-encoder.safetensors"
+    ((at, pre),) = ran["pretrain"]  # one run for rpdp and rpdp-cat
+    assert _arg(pre, "--out") == str(encoder) and _arg(pre, "--steps") == "3"
+    assert all(i > at for i, _ in ran["train"]) and len(ran["train"]) == 6
+    readers = sorted(a[1] for _, a in ran["train"] if "--pretrained" in a)
+    assert readers == ["rpdp", "rpdp", "rpdp-cat", "rpdp-cat"]
+    assert {_arg(a, "--pretrained") for _, a in ran["train"] if "--pretrained" in a} == {str(encoder)}
+    assert "[2/5 pretrain 1/1] test-encoder (3 steps) done" in capsys.readouterr().err
+
+    # Resumed after a kill during the trainings: the finished pre-stage is kept, only the
+    # missing checkpoint is trained, from the same encoder.
+    stamp = encoder.stat().st_mtime_ns
+    (out / "checkpoints" / "rpdp-cat" / "USBC.safetensors").unlink()
+    ran = _stages(out)
+    assert ran["pretrain"] == [] and encoder.stat().st_mtime_ns == stamp
+    assert "test-encoder (3 steps) already done: kept" in capsys.readouterr().err
+    ((_, train),) = ran["train"]
+    assert train[1] == "rpdp-cat" and _arg(train, "--out").endswith("rpdp-cat/USBC.safetensors")
+    assert _arg(train, "--pretrained") == str(encoder)
+
+
+def test_runs_without_a_pre_stage_show_four_stages(tmp_path, capsys):
+    ran = _stages(tmp_path / "run", recipes={"act": FAKE_RECIPES["act"]})
+    assert ran["pretrain"] == [] and not (tmp_path / "run" / "pretrained").exists()
+    assert "[2/4 train 2/2] finished" in capsys.readouterr().err  # as before pre-stages existed
+
+
+def test_recipes_whose_commands_do_not_parse_or_whose_pre_stages_clash_are_refused(tmp_path):
+    typo = Recipe(method="act", train=("train", "act", "--dataset", "{dataset}", "--stpes", "{steps}", "--out", "{out}"),
+                  steps={"quick": 5})
+    with pytest.raises(ReproduceError, match="recipe act: its command does not parse: insertbench train act"):
+        _stages(tmp_path / "typo", recipes={"act": typo})
+    other = dataclasses.replace(FAKE_RECIPES["rpdp-cat"], pretrain=dataclasses.replace(ENCODER, steps={"quick": 9}))
+    with pytest.raises(ValueError, match="its pre-stage 'test-encoder' differs from another recipe's"):
+        _stages(tmp_path / "clash", recipes={"rpdp": RPDP, "rpdp-cat": other})
+
+
+def test_the_quick_profile_runs_posedp_and_spot_unless_told_otherwise(tmp_path, monkeypatch):
+    def no_backend(*args):
+        raise RuntimeError("stopped before the stages")
+
+    monkeypatch.setattr(pipeline, "make_backend", no_backend)
+    for argv, methods in ((["--profile", "quick"], ["posedp", "spot"]), (["--profile", "full"], sorted(load_recipes())),
+                          (["--methods", "rpdp,act"], ["rpdp", "act"])):
+        out = tmp_path / "-".join(argv)
+        with pytest.raises(RuntimeError, match="stopped before the stages"):
+            main(["reproduce", *argv, "--out", str(out), "--quiet"])
+        manifest = json.loads((out / "reproduce.json").read_text())
+        assert manifest["methods"] == methods
+        assert {m: manifest["demos"][m] for m in methods} == {m: 50 if m in ("act", "rise") else 10 for m in methods}

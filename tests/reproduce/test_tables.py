@@ -37,3 +37,14 @@ def test_cells_pair_ours_with_the_papers():
     assert "| `sb3` (not in the paper) | 5 [" in text and text.count("`sb3` (not in the paper)") == 2  # I and II
     assert "| `sb3` (not in the paper) | — / — |" in text  # no ood run: ours and the paper's both empty
     assert "Not the protocol" in text  # a quick run says its intervals are wide and its numbers low
+
+
+def test_the_header_gives_each_methods_demonstration_count():
+    docs = {m: _doc(m, {(PLUG, "id"): (1, 20)}) for m in ("posedp", "act", "rise")}
+    manifest = {**_manifest({"posedp": {"I": "PoseDP"}, "act": {"I": "ACT"}, "rise": {"I": "RISE"}}),
+                "demos": {"posedp": 10, "act": 50, "rise": 50}}
+    assert "episodes per task and split, 10 demonstrations per task (act, rise: 50), tasks" in render_tables(docs, manifest)
+    manifest["demos"] = {"act": 50, "rise": 50}
+    assert ", 50 demonstrations per task, tasks" in render_tables(docs, manifest)
+    del manifest["demos"]  # a reproduction from before per-method counts: the profile's
+    assert ", 10 demonstrations per task, tasks" in render_tables(docs, manifest)

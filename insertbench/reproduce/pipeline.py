@@ -102,9 +102,9 @@ def reproduce(config: ReproduceConfig, recipes: dict[str, Recipe] | None = None)
             owner.steps_for(config.profile.name)
     out = Path(config.out)
     manifest = manifest_for(config, recipes)
-    _open_folder(out, manifest, config.resume)
     run = _Run(config, recipes, out)
-    run.check_commands()
+    run.check_commands()  # before the folder is made: a bad recipe leaves nothing to resume
+    _open_folder(out, manifest, config.resume)
     backend = make_backend(config.backend, config.workers, config.address)
     try:
         run.demos(backend)

@@ -4,6 +4,7 @@ commands parse on the insertbench command line; a third party's recipe joins wit
 to reproduce, and bad recipes are refused."""
 
 import importlib
+import subprocess
 import sys
 
 import gymnasium as gym
@@ -99,6 +100,12 @@ def test_the_shipped_commands_parse_on_the_command_line():
     args = parser.parse_args(encoder.argv(steps=7, out="run/pretrained/rgbd-encoder.safetensors"))
     assert (args.func.__name__, args.steps, args.out, args.size) == ("cmd_pretrain", 7,
                                                                      "run/pretrained/rgbd-encoder.safetensors", "cpu")
+
+
+def test_listing_the_recipes_imports_no_torch():
+    code = ("import sys; from insertbench.reproduce.recipes import load_recipes; recipes = load_recipes(); "
+            "assert len(recipes) >= 6 and 'torch' not in sys.modules, sorted(m for m in sys.modules if 'torch' in m)")
+    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_a_third_party_recipe_joins_through_its_entry_point(tmp_path, monkeypatch):

@@ -32,7 +32,7 @@ class Profile:
     demos: int  # successful demonstrations per task, for a recipe without its own count (DatasetSpec.demos)
     episodes: int  # per task and split
     splits: tuple[str, ...] = ("id", "ood")
-    steps: int | None = None  # training steps for every method; None: each recipe's for ``name``
+    steps: int | None = None  # training (and pre-stage) steps for every method; None: each recipe's for ``name``
     max_steps: int | None = None  # cut every episode (smoke runs; the leaderboard rejects such files)
     methods: tuple[str, ...] = ()  # the methods run without --methods; (): every registered recipe
     recipe_demos: bool = True  # a recipe's own count applies; False (--demos): ``demos`` for every method

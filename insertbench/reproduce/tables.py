@@ -3,9 +3,10 @@ files, each cell "ours [Wilson 95 %] / paper".
 
 Rows are the paper's (insertbench.harness.paper); a method fills the rows its recipe
 claims (``Recipe.paper_rows``), and a method run here that claims none of a table's rows
-gets a row of its own in Tables I and II ("—" for the paper). A row without a recipe, or a
-task not run, shows "—" for ours. "Average": ours is the pooled rate over the tasks run
-(all six in ``full``), with its interval; the paper's is over its six tasks.
+gets a row of its own in Tables I and II ("—" for the paper). A row no method of the run
+claims ("not run"), or a task not run, shows "—" for ours. "Average": ours is the pooled
+rate over the tasks run (all six in ``full``), with its interval; the paper's is over its
+six tasks.
 """
 
 from __future__ import annotations
@@ -95,7 +96,7 @@ def render_tables(results: dict[str, dict], manifest: dict) -> str:
         for row, values in paper_rows(table).items():
             method = claims.get((table, row))
             claimed.add(method)
-            label = f"{row} (`{method}`)" if method else f"{row} (no recipe)"
+            label = f"{row} (`{method}`)" if method else f"{row} (not run)"  # no recipe of this run claims it
             out.append(_row(label, _ours_cells(results.get(method), split, tasks), values))
         if table in ("I", "II"):
             for method in sorted(set(results) - claimed):

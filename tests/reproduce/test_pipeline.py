@@ -48,7 +48,7 @@ def test_a_tiny_reproduction_writes_the_tables_beside_the_papers(tiny_run, capsy
     ours = f"{100 * row['success_rate']:.0f} [{100 * row['ci95'][0]:.0f}, {100 * row['ci95'][1]:.0f}]"
     # Table I, PoseDP: task 2 measured here beside the paper's 100; task 1 not run beside its 100.
     assert f"| PoseDP (`posedp`) | — / 100 | {ours} / 100 | — / 90 | — / 100 | — / 70 | — / 30 |" in tables
-    assert "| SPOT (no recipe) | — / 100 | — / 70 |" in tables  # a paper row without a recipe here
+    assert "| SPOT (not run) | — / 100 | — / 70 |" in tables  # a paper row no method of this run claims
     assert "## Table IV" in tables and "| PoseDP w/ DPE (`posedp`) |" in tables
     assert "Not the protocol" in tables and "Episodes cut at 30 steps" in tables
     assert (tiny_run / "success_vs_clearance.png").stat().st_size > 0

@@ -40,7 +40,7 @@ def test_the_shipped_recipes_are_registered_and_consistent():
             assert recipe.steps_for(profile) >= 1
             assert recipe.pretrain is None or recipe.pretrain.steps_for(profile) >= 1
     assert {m: recipes[m].paper_rows for m in PAPER_ROWS} == PAPER_ROWS
-    # Every paper row has its method: the tables have no "(no recipe)" row left.
+    # Every paper row has its method: a full run leaves no "(not run)" row.
     claimed = {(t, row) for r in recipes.values() for t, row in r.paper_rows.items()}
     assert claimed >= {(t, row) for t in ("I", "II", "III", "IV") for row in paper_rows(t)}
     assert recipes["posedp"].steps_for("full") == 3000  # the leaderboard's checkpoints

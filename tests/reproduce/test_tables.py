@@ -32,8 +32,8 @@ def test_cells_pair_ours_with_the_papers():
             f"15 [5, 36] / 30 | 50 [{100 * pooled[0]:.0f}, {100 * pooled[1]:.0f}] / 81.7 |") in text
     assert "| PoseDP (`posedp`) | 100 [84, 100] / 90 |" in text  # Table II, ood
     assert "| PoseDP w/ DPE (`posedp`) | 85 [" in text  # Table III
-    assert "| PoseDP w/ DPE (no recipe) | — / 90 |" in text  # Table IV: not claimed by the recipe
-    assert "| RPDP (no recipe) | — / 100 | — / 100 | — / 90 | — / 90 | — / 70 | — / 100 | — / 91.7 |" in text
+    assert "| PoseDP w/ DPE (not run) | — / 90 |" in text  # Table IV: not claimed by the recipe
+    assert "| RPDP (not run) | — / 100 | — / 100 | — / 90 | — / 90 | — / 70 | — / 100 | — / 91.7 |" in text
     assert "| `sb3` (not in the paper) | 5 [" in text and text.count("`sb3` (not in the paper)") == 2  # I and II
     assert "| `sb3` (not in the paper) | — / — |" in text  # no ood run: ours and the paper's both empty
     assert "Not the protocol" in text  # a quick run says its intervals are wide and its numbers low

@@ -73,12 +73,17 @@ def dataset_id(env_id: str, obs_mode: str = "pose", pose_noise: str | None = Non
     return f"insertbench/{task}/{name}-v{m['version']}"
 
 
+def config_dataset_id(cfg) -> str:
+    """The id a ``DemoConfig``'s demonstrations are saved under by default."""
+    return dataset_id(cfg.env_id, cfg.obs_mode, cfg.noise_profile, cfg.split, cfg.n, cfg.crop_size)
+
+
 def free_dataset_id(cfg, dataset_id_: str | None = None, overwrite: bool = False) -> str:
     """The id ``cfg``'s demonstrations are saved under (``dataset_id_`` or the derived one);
     FileExistsError if a dataset has it and ``overwrite`` is off (checked before generating)."""
     import minari
 
-    ds_id = dataset_id_ or dataset_id(cfg.env_id, cfg.obs_mode, cfg.noise_profile, cfg.split, cfg.n, cfg.crop_size)
+    ds_id = dataset_id_ or config_dataset_id(cfg)
     root = minari.storage.get_dataset_path(ds_id)
     if root.exists() and not overwrite:
         raise FileExistsError(f"dataset {ds_id} exists at {root}; pass overwrite=True (--overwrite) to replace it")
@@ -91,7 +96,7 @@ def saved_with(cfg, dataset_id_: str | None = None) -> bool:
     before its metadata); ValueError if it exists with other settings."""
     import minari
 
-    ds_id = dataset_id_ or dataset_id(cfg.env_id, cfg.obs_mode, cfg.noise_profile, cfg.split, cfg.n)
+    ds_id = dataset_id_ or config_dataset_id(cfg)  # the crop size included, as free_dataset_id's
     meta = minari.storage.get_dataset_path(ds_id) / "data" / "metadata.json"
     if not meta.is_file() or METADATA_KEY not in json.loads(meta.read_text()):
         return False

@@ -136,3 +136,20 @@ def test_image_dataset_round_trip_and_compression(minari_root, needs_gl):
             assert np.array_equal(ep.observations[k], d.observations[k]), k  # lossless: no JPEG
             assert np.array_equal(load_demos(ds.id)[0].observations[k], d.observations[k]), k
     assert sizes["gzip"] < 0.5 * sizes["none"]  # the goal crops repeat every step
+
+
+def test_resume_looks_for_the_dataset_of_its_own_crop_size(saved, minari_root):
+    """``saved_with`` (the demos' --resume) checks the id the config saves under, crop size
+    included: a finished dataset of the default crops is not taken for a 320 px config's."""
+    import shutil
+
+    from insertbench.demos.dataset import config_dataset_id, saved_with
+
+    task = "InsertBench/MetalPart-0.28mm-v1"  # the task of ``saved`` (conftest)
+    crops320 = DemoConfig(task, n=4, seed=0, obs_mode="pose+rgbd", crop_size=320)
+    default_crops = dataclasses.replace(crops320, crop_size=DemoConfig(task).crop_size)
+    assert config_dataset_id(crops320) != config_dataset_id(default_crops)
+    shutil.copytree(minari.storage.get_dataset_path(saved), minari.storage.get_dataset_path(config_dataset_id(default_crops)))
+    assert saved_with(crops320) is False  # its own dataset does not exist yet
+    with pytest.raises(ValueError, match="other generator settings"):
+        saved_with(default_crops)  # the copy holds the pose-only generator's settings

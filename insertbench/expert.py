@@ -18,7 +18,10 @@ in-hand slip is followed):
 4. Search on a stall (no progress for ``stall_s`` while more than ``seated_mm`` above the
    seat): a part held up at the entry (landed beside the chamfer) is lifted back to the
    hover and re-aligned (``retract``); a part jammed inside the bore is backed off by
-   ``backoff_mm`` and pushed again (``backoff``). A ``choose_search`` given to the
+   ``backoff_mm`` and pushed again (``backoff``), with the grasp re-read as it backs off:
+   the grasp is frozen at the touch (below), and a part turned in the grip since (a
+   chamfer landing does it) would otherwise be held at the two-point tilt it wedged at.
+   A ``choose_search`` given to the
    expert may pick instead a search that keeps pushing (``Search``): a lateral
    ``spiral`` or a ``tilt``-and-straighten, as the human-like demonstrator does;
    ``start_search`` begins one unprompted (its search on entry).
@@ -152,6 +155,7 @@ class ScriptedExpert:
     """Privileged expert; ``act(info)`` returns the env action (position + R6D)."""
 
     privileged = True
+    retake_grasp_on_backoff = True  # on a stall in the bore, re-read the grasp from the true poses
 
     def __init__(self, control_hz: float, config: ExpertConfig = ExpertConfig(), choose_search=None):
         """``choose_search(depth_mm) -> Search`` picks the search on a stall (default:
@@ -229,6 +233,12 @@ class ScriptedExpert:
                     self.phase = "retract"
                 elif search.kind == "backoff":
                     self._backoff_left = 0.3
+                    if self.retake_grasp_on_backoff:
+                        # The grasp frozen at the touch misses any in-hand rotation since
+                        # (a chamfer landing turns the part in the grip): take it again,
+                        # so the upright command straightens the part instead of holding
+                        # it at the two-point tilt it wedged at.
+                        self._T_s_e = T_s_e = se3.inverse(T_b_s) @ T_b_e
                 else:
                     self._search, self._search_t, self.phase = search, 0.0, search.kind
             if self._backoff_left > 0:  # lift a little, then push again
@@ -317,6 +327,7 @@ class PoseServo(ScriptedExpert):
     """
 
     privileged = False
+    retake_grasp_on_backoff = False  # in the bore the part's estimate carries the estimator's bias
 
     def _correct_in_contact(self, T_t_e: np.ndarray, T_s_e: np.ndarray) -> None:
         pass  # hold the free-space correction (class doc)

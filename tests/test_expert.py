@@ -27,6 +27,24 @@ def test_expert_inserts_a_seeded_episode(env_id):
     assert result["lateral_error_mm"] <= spec.clearance_mm
 
 
+@pytest.mark.slow
+def test_expert_frees_a_part_wedged_after_turning_in_the_grip():
+    """MetalPart 0.01 mm, ``id`` episode 3 of the harness's public seeds: the part turns
+    0.24 deg in the grip at the chamfer and wedges at that two-point tilt 3.5 mm in (about
+    10 um of clearance over the 2.4 mm between its contacts); backing off with the grasp
+    re-read straightens it, and it seats."""
+    from insertbench.harness.seeds import episode_seeds
+
+    env_id = "InsertBench/MetalPart-0.01mm-v1"
+    env = gym.make(env_id, obs_mode="pose")  # as the harness makes it for ``scripted``
+    policy, seeds = scripted(), episode_seeds("id", 3)
+    job = EpisodeJob(env_id, "id", 3, seeds.env_seed, seeds.policy_seed)
+    result = run_episode(env, policy, job, policy.observations, is_privileged(policy))
+    assert result["success"] and result["physics_valid"] and result["failure_class"] is None
+    assert policy._expert.retries >= 1  # it did wedge and back off on the way
+    assert result["lateral_error_mm"] <= env.unwrapped.task_spec.clearance_mm
+
+
 def test_blind_push_from_a_start_off_the_hole_fails():
     env = gym.make("InsertBench/MetalPart-0.28mm-v1")
     _, info = env.reset(seed=1, options={"split": "train"})
@@ -85,6 +103,43 @@ def test_a_jam_in_the_bore_shows_as_the_backoff_phase():
     assert abs(first - cfg.stall_s * 30) <= 1.5 and expert.retries == 1  # after stall_s without progress
     n_back = phases[first:].index("descend")
     assert abs(n_back - 0.3 * 30) <= 1  # 0.3 s of backing off at 30 Hz, then it pushes again
+
+
+@pytest.mark.parametrize("servo, straightens", [("ScriptedExpert", True), ("PoseServo", False)])
+def test_a_backoff_straightens_a_part_turned_in_the_grip_since_the_touch(servo, straightens):
+    """The grasp is frozen at the touch; a part that turned in the grip after it (at the
+    chamfer) and wedged at that tilt is commanded upright under the grasp as it is now once
+    the expert backs off, so the hand turns to straighten it. ``pose-servo`` keeps its
+    frozen grasp: in the bore the part's estimate carries the estimator's bias."""
+    import numpy as np
+
+    from insertbench import expert as expert_module
+    from insertbench import se3
+    from insertbench.expert import ExpertConfig
+
+    cfg = ExpertConfig(contact_gain=0.0)  # the command as the logic shapes it, uncorrected
+    expert = getattr(expert_module, servo)(30.0, cfg)
+    expert.phase = "descend"
+    T_b_t = se3.make_pose(None, (0.3, 0.0, 0.02))
+    T_s_e0 = se3.make_pose(np.diag([-1.0, 1.0, -1.0]), (0.0, 0.0, 0.02))
+    upright = se3.make_pose(None, (0.0, 0.0, -0.001))
+    expert.act(_world(T_b_t, upright, T_s_e0))  # touches upright: the grasp freezes
+    T_t_e = upright @ T_s_e0  # the hand stays; the part turns 0.24 deg in the grip and wedges
+    tilted = se3.make_pose(se3.exp_so3(np.deg2rad([0.0, 0.24, 0.0])), (0.0, 0.0, -0.0035))
+    T_s_e = se3.inverse(tilted) @ T_t_e
+    stuck = _world(T_b_t, tilted, T_s_e)
+    phases, tilt_deg = [], []
+    for _ in range(30):
+        action = expert.act(stuck)
+        T_t_s_cmd = se3.inverse(T_b_t) @ se3.pose9_to_pose(action) @ se3.inverse(T_s_e)  # through the grasp now
+        phases.append(expert.phase)
+        tilt_deg.append(np.rad2deg(se3.angle_between_z_axes(np.eye(3), T_t_s_cmd[:3, :3])))
+    first = phases.index("backoff")
+    assert tilt_deg[:first] == pytest.approx([0.24] * first, abs=1e-9)  # held at the tilt it wedged at
+    if straightens:
+        assert max(tilt_deg[first:]) < 1e-9  # commanded upright from the back-off on
+    else:
+        assert tilt_deg[first:] == pytest.approx([0.24] * (30 - first), abs=1e-9)
 
 
 def test_search_offsets_go_out_and_back_within_their_size():

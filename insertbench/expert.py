@@ -18,7 +18,7 @@ in-hand slip is followed):
 4. Search on a stall (no progress for ``stall_s`` while more than ``seated_mm`` above the
    seat): a part held up at the entry (landed beside the chamfer) is lifted back to the
    hover and re-aligned (``retract``); a part jammed inside the bore is backed off by
-   ``backoff_mm`` and pushed again (``backoff``), with the grasp re-read as it backs off:
+   ``backoff_mm`` and pushed again (``backoff``), with the grasp re-read after backing off:
    the grasp is frozen at the touch (below), and a part turned in the grip since (a
    chamfer landing does it) would otherwise be held at the two-point tilt it wedged at.
    A ``choose_search`` given to the
@@ -233,17 +233,18 @@ class ScriptedExpert:
                     self.phase = "retract"
                 elif search.kind == "backoff":
                     self._backoff_left = 0.3
-                    if self.retake_grasp_on_backoff:
-                        # The grasp frozen at the touch misses any in-hand rotation since
-                        # (a chamfer landing turns the part in the grip): take it again,
-                        # so the upright command straightens the part instead of holding
-                        # it at the two-point tilt it wedged at.
-                        self._T_s_e = T_s_e = se3.inverse(T_b_s) @ T_b_e
                 else:
                     self._search, self._search_t, self.phase = search, 0.0, search.kind
             if self._backoff_left > 0:  # lift a little, then push again
                 self._backoff_left -= self.dt
                 self.phase = "backoff" if self._backoff_left > 0 else "descend"
+                if self.phase == "descend" and self.retake_grasp_on_backoff:
+                    # The grasp frozen at the touch misses any in-hand turn since (a chamfer
+                    # landing turns the part in the grip): read it again, so the upright
+                    # command straightens the part instead of holding it at the two-point
+                    # tilt it wedged at. Read once the push is off: under the push the pads'
+                    # elastic pivot would be read as grasp and the part turned past upright.
+                    self._T_s_e = T_s_e = se3.inverse(T_b_s) @ T_b_e
                 z = T_t_s[2, 3] + cfg.backoff_mm * 1e-3
             else:
                 slow = T_t_s[2, 3] < cfg.slow_zone_mm * 1e-3

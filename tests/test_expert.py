@@ -27,22 +27,37 @@ def test_expert_inserts_a_seeded_episode(env_id):
     assert result["lateral_error_mm"] <= spec.clearance_mm
 
 
-@pytest.mark.slow
-def test_expert_frees_a_part_wedged_after_turning_in_the_grip():
-    """MetalPart 0.01 mm, ``id`` episode 3 of the harness's public seeds: the part turns
-    0.24 deg in the grip at the chamfer and wedges at that two-point tilt 3.5 mm in (about
-    10 um of clearance over the 2.4 mm between its contacts); backing off with the grasp
-    re-read straightens it, and it seats."""
+def _run_public(env_id, index):
+    """``scripted`` on ``id`` episode ``index`` of the harness's public seeds, as the harness runs it."""
     from insertbench.harness.seeds import episode_seeds
 
-    env_id = "InsertBench/MetalPart-0.01mm-v1"
     env = gym.make(env_id, obs_mode="pose")  # as the harness makes it for ``scripted``
-    policy, seeds = scripted(), episode_seeds("id", 3)
-    job = EpisodeJob(env_id, "id", 3, seeds.env_seed, seeds.policy_seed)
-    result = run_episode(env, policy, job, policy.observations, is_privileged(policy))
+    policy, seeds = scripted(), episode_seeds("id", index)
+    job = EpisodeJob(env_id, "id", index, seeds.env_seed, seeds.policy_seed)
+    return env, policy, run_episode(env, policy, job, policy.observations, is_privileged(policy))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("index", [3, 14])
+def test_expert_frees_a_part_wedged_after_turning_in_the_grip(index):
+    """MetalPart 0.01 mm, ``id`` episodes 3 and 14 of the public seeds jam once in the bore.
+    In 3 the part turned 0.24 deg in the grip at the chamfer and wedged at that two-point
+    tilt 3.5 mm in (10 um of clearance over the 2.4 mm between its contacts): backed off,
+    the grasp re-read, it is straightened and seats. In 14 the 0.52 deg it wedged at is
+    mostly the pads' elastic pivot, which springs back as the push comes off: read after
+    that, the grasp does not turn the part past upright."""
+    env, policy, result = _run_public("InsertBench/MetalPart-0.01mm-v1", index)
     assert result["success"] and result["physics_valid"] and result["failure_class"] is None
-    assert policy._expert.retries >= 1  # it did wedge and back off on the way
+    assert policy._expert.retries == 1  # it did jam and back off, once
     assert result["lateral_error_mm"] <= env.unwrapped.task_spec.clearance_mm
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", ["InsertBench/MetalPart-0.08mm-v1", "InsertBench/USBC-v1"])
+@pytest.mark.parametrize("index", range(5))
+def test_expert_inserts_the_first_public_episodes(env_id, index):
+    _, _, result = _run_public(env_id, index)
+    assert result["success"] and result["physics_valid"] and result["failure_class"] is None
 
 
 def test_blind_push_from_a_start_off_the_hole_fails():
@@ -109,7 +124,7 @@ def test_a_jam_in_the_bore_shows_as_the_backoff_phase():
 def test_a_backoff_straightens_a_part_turned_in_the_grip_since_the_touch(servo, straightens):
     """The grasp is frozen at the touch; a part that turned in the grip after it (at the
     chamfer) and wedged at that tilt is commanded upright under the grasp as it is now once
-    the expert backs off, so the hand turns to straighten it. ``pose-servo`` keeps its
+    the expert has backed off, so the hand turns to straighten it. ``pose-servo`` keeps its
     frozen grasp: in the bore the part's estimate carries the estimator's bias."""
     import numpy as np
 
@@ -129,17 +144,18 @@ def test_a_backoff_straightens_a_part_turned_in_the_grip_since_the_touch(servo, 
     T_s_e = se3.inverse(tilted) @ T_t_e
     stuck = _world(T_b_t, tilted, T_s_e)
     phases, tilt_deg = [], []
-    for _ in range(30):
+    for _ in range(40):
         action = expert.act(stuck)
         T_t_s_cmd = se3.inverse(T_b_t) @ se3.pose9_to_pose(action) @ se3.inverse(T_s_e)  # through the grasp now
         phases.append(expert.phase)
         tilt_deg.append(np.rad2deg(se3.angle_between_z_axes(np.eye(3), T_t_s_cmd[:3, :3])))
     first = phases.index("backoff")
-    assert tilt_deg[:first] == pytest.approx([0.24] * first, abs=1e-9)  # held at the tilt it wedged at
+    end = first + phases[first:].index("descend")  # backed off, the push is off: the grasp is read
+    assert tilt_deg[:end] == pytest.approx([0.24] * end, abs=1e-9)  # held at the tilt it wedged at
     if straightens:
-        assert max(tilt_deg[first:]) < 1e-9  # commanded upright from the back-off on
+        assert max(tilt_deg[end:]) < 1e-9  # commanded upright from then on
     else:
-        assert tilt_deg[first:] == pytest.approx([0.24] * (30 - first), abs=1e-9)
+        assert tilt_deg[end:] == pytest.approx([0.24] * (40 - end), abs=1e-9)
 
 
 def test_search_offsets_go_out_and_back_within_their_size():

@@ -7,6 +7,9 @@ for PoseDP, the full protocol's projected time with batches at most half of B = 
     python benchmarks/bench_eval.py --policies scripted --episodes 4 --workers 1,2
     python benchmarks/bench_eval.py --quick-model cpu --tasks Plug --splits id,ood --episodes 16 \\
         --workers 1,2 --batch-sizes 1,4,8,16 --max-steps 120
+    python benchmarks/bench_eval.py --quick-model cpu --tasks MetalPart-0.08mm-v1 --episodes 16 \\
+        --workers 1,2 --batch-sizes 1,8 --physics-threads 1,2 --max-steps 120 \\
+        --policy-kwargs '{}' --policy-kwargs '{"backend": "onnx"}'
 
 ``--quick-model cpu|paper`` evaluates PoseDP of that size trained briefly (150 steps at
 batch 32, as the tests' quick fit: chunks within about 6 mm and 3 deg) on one scripted demo
@@ -16,6 +19,10 @@ as a policy does (a freshly initialised model's random rotations drop it within 
 With ``--max-steps`` the projection scales by steps: full protocol = 1200 episodes x the mean
 steps per episode of ``--reference`` (a results file; default the leaderboard's PoseDP run)
 / the measured steps per second.
+
+``--physics-threads`` (a list, or ``auto``: the harness's default) sets the threads each
+worker steps its batch's physics on; a batch of one uses none, so B = 1 runs once. Each
+``--policy-kwargs`` (repeatable) is a variant of every policy, run at every setting.
 
 The same episodes (public seeds) run at every setting. Numbers depend on what else runs on
 the machine: the load average is printed before and after each run, and the CPU seconds per
@@ -69,8 +76,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--policies", default="scripted", help="comma-separated policy names or import paths")
     parser.add_argument("--checkpoint", default=None, help="passed to every policy's factory")
-    parser.add_argument("--policy-kwargs", type=json.loads, default={}, metavar="JSON",
-                        help='factory keyword arguments, e.g. \'{"backend": "onnx"}\' for PoseDP on ONNX Runtime')
+    parser.add_argument("--policy-kwargs", type=json.loads, action="append", default=None, metavar="JSON",
+                        help='factory keyword arguments, e.g. \'{"backend": "onnx"}\' for PoseDP on ONNX Runtime; '
+                             'repeat it to compare variants in one run (default: {})')
     parser.add_argument("--quick-model", choices=("cpu", "paper"), default=None,
                         help="evaluate PoseDP of this size trained briefly (replaces --policies/--checkpoint)")
     parser.add_argument("--tasks", default="all")
@@ -78,6 +86,8 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=2, help="per task and split")
     parser.add_argument("--workers", default="1,2", help="comma-separated worker counts")
     parser.add_argument("--batch-sizes", default="1", help="comma-separated batch sizes (B > 1: batched policies)")
+    parser.add_argument("--physics-threads", default="auto",
+                        help="comma-separated physics threads per worker for B > 1, or auto (the harness's default)")
     parser.add_argument("--max-steps", type=int, default=None, help="cut episodes short (projection by steps)")
     parser.add_argument("--reference", type=Path, default=REFERENCE,
                         help="results file whose mean steps per episode the projection uses with --max-steps")
@@ -85,6 +95,8 @@ def main() -> None:
     tasks, splits = tuple(resolve_tasks(args.tasks)), tuple(args.splits.split(","))
     counts = [int(w) for w in args.workers.split(",")]
     sizes = [int(b) for b in args.batch_sizes.split(",")]
+    threads = [None if t == "auto" else int(t) for t in args.physics_threads.split(",")]
+    variants = args.policy_kwargs or [{}]
     ref_steps = reference_steps(args.reference) if args.max_steps else None
     with tempfile.TemporaryDirectory() as tmp:
         policies, checkpoint = args.policies.split(","), args.checkpoint
@@ -93,37 +105,63 @@ def main() -> None:
         print(f"{os.cpu_count()} CPUs; {len(tasks)} tasks x {len(splits)} splits x {args.episodes} episodes per run"
               + (f"; max {args.max_steps} steps, projected at {ref_steps:.0f} steps per episode ({args.reference.name})"
                  if ref_steps else ""))
-        print(f"{'policy':12s} {'workers':>7s} {'batch':>5s} {'episodes':>8s} {'wall s':>7s} {'ep/min':>7s} "
+        print(f"{'policy':24s} {'workers':>7s} {'batch':>5s} {'threads':>7s} {'episodes':>8s} {'wall s':>7s} "
+              f"{'ep/min':>7s} "
               f"{'steps/ep':>8s} {'steps/s':>7s} {'speed-up':>8s} {'cpu s/ep':>8s} {'success':>8s} "
               f"{'load before/after':>18s}  "
               f"full protocol (est.)", flush=True)
         for policy in policies:
-            base = None
-            for w in counts:
-                for b in sizes:
-                    load0 = os.getloadavg()[0]
-                    cpu0 = _cpu_s()
-                    t0 = time.perf_counter()
-                    doc = evaluate(EvalConfig(policy=policy, checkpoint=checkpoint, policy_kwargs=args.policy_kwargs,
-                                              tasks=tasks, splits=splits,
-                                              episodes=args.episodes, workers=w, batch_size=b,
-                                              max_steps=args.max_steps, progress=False))
-                    wall = time.perf_counter() - t0
-                    n = len(doc["episodes"])
-                    steps = sum(e["steps"] for e in doc["episodes"])
-                    cpu = (_cpu_s() - cpu0) / n
-                    rate = n / wall * 60
-                    step_rate = steps / wall
-                    base = base or step_rate
-                    full_min = (FULL_PROTOCOL_EPISODES * ref_steps / step_rate / 60 if ref_steps
-                                else FULL_PROTOCOL_EPISODES / rate)
-                    succ = sum(e["success"] for e in doc["episodes"])
-                    fallbacks = sum(e["batch_fallback"] is not None for e in doc["episodes"])
-                    print(f"{policy:12s} {w:7d} {b:5d} {n:8d} {wall:7.1f} {rate:7.1f} {steps / n:8.0f} "
-                          f"{step_rate:7.0f} "
-                          f"{step_rate / base:7.2f}x {cpu:8.2f} {succ:>4d}/{n:<3d} "
-                          f"{load0:8.2f}/{os.getloadavg()[0]:<8.2f}  {full_min:.0f} min"
-                          + (f" ({fallbacks} episodes rerun unbatched)" if fallbacks else ""), flush=True)
+            rows = []  # (label, config, projected minutes) of each setting
+            for kwargs in variants:
+                label = policy + (f" {json.dumps(kwargs, separators=(',', ':'))}" if kwargs else "")
+                for w in counts:
+                    for b in sizes:
+                        for t in (threads if b > 1 else [None]):
+                            config = EvalConfig(policy=policy, checkpoint=checkpoint, policy_kwargs=kwargs,
+                                                tasks=tasks, splits=splits, episodes=args.episodes, workers=w,
+                                                batch_size=b, physics_threads=t, max_steps=args.max_steps,
+                                                progress=False)
+                            rows.append((label, config, _measure(label, config, ref_steps, rows)))
+            _print_best(rows)
+
+
+def _measure(label: str, config: EvalConfig, ref_steps: float | None, earlier: list) -> float:
+    """Run ``config`` and print its row (speed-up against the policy's first setting,
+    ``earlier[0]``); the full protocol's projected minutes."""
+    load0 = os.getloadavg()[0]
+    cpu0 = _cpu_s()
+    t0 = time.perf_counter()
+    doc = evaluate(config)
+    wall = time.perf_counter() - t0
+    n = len(doc["episodes"])
+    steps = sum(e["steps"] for e in doc["episodes"])
+    cpu = (_cpu_s() - cpu0) / n
+    rate = n / wall * 60
+    step_rate = steps / wall
+    full_min = (FULL_PROTOCOL_EPISODES * ref_steps / step_rate / 60 if ref_steps
+                else FULL_PROTOCOL_EPISODES / rate)
+    speed_up = earlier[0][2] / full_min if earlier else 1.0
+    succ = sum(e["success"] for e in doc["episodes"])
+    fallbacks = sum(e["batch_fallback"] is not None for e in doc["episodes"])
+    print(f"{label:24s} {config.workers:7d} {config.batch_size:5d} {doc['settings']['physics_threads']:7d} "
+          f"{n:8d} {wall:7.1f} {rate:7.1f} {steps / n:8.0f} {step_rate:7.0f} "
+          f"{speed_up:7.2f}x {cpu:8.2f} {succ:>4d}/{n:<3d} "
+          f"{load0:8.2f}/{os.getloadavg()[0]:<8.2f}  {full_min:.0f} min"
+          + (f" ({fallbacks} episodes rerun unbatched)" if fallbacks else ""), flush=True)
+    return full_min
+
+
+def _print_best(rows: list) -> None:
+    """The fastest B = 1 setting of the policy's first variant (its plain run) against the
+    fastest batched one of any variant: the batched protocol's target is at most half."""
+    plain = [r for r in rows if r[1].batch_size == 1 and r[0] == rows[0][0]]
+    batched = [r for r in rows if r[1].batch_size > 1]
+    if not (plain and batched):
+        return
+    (pl, pc, pm), (bl, bc, bm) = min(plain, key=lambda r: r[2]), min(batched, key=lambda r: r[2])
+    print(f"full protocol: B = 1 best {pm:.0f} min ({pl}, {pc.workers} workers); batched best {bm:.0f} min "
+          f"({bl}, {bc.workers} workers, B = {bc.batch_size}, physics threads {bc.physics_threads or 'auto'}): "
+          f"{bm / pm:.2f} of B = 1's (target <= 0.5)", flush=True)
 
 
 def _cpu_s() -> float:

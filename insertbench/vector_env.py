@@ -1,15 +1,10 @@
 """InsertionVectorEnv: N InsertionEnvs stepped together, their physics on parallel threads.
 
 ``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` builds it
-(docs/env.md). One control step:
-
-1. for each env in turn, the Python before the physics (``InsertionEnv.begin_step``: action
-   check, projection, IK, servo targets), then its substeps go to a thread pool at once;
-2. MuJoCo runs each env's substeps (one ``mujoco.rollout`` call on the env's own MjData, the
-   call a single env makes) without holding the GIL, so one env's physics overlaps the
-   others' Python and the other envs' physics;
-3. for each env in turn, as its physics is done, the Python after it
-   (``InsertionEnv.end_step``: state, perception, outcome).
+(docs/env.md). One control step runs each env's Python in turn and their physics (each its
+own ``mujoco.rollout`` call, which holds no GIL) on a thread pool at once
+(insertbench.physics_threads), so one env's physics overlaps the others' Python and the
+other envs' physics.
 
 The envs are the single env's class running its own code, so the same seeds give
 ``SyncVectorEnv``'s episodes bit for bit. Not one threaded rollout call for all envs:
@@ -25,20 +20,14 @@ an episode is truncated at its ``max_episode_steps``-th step, terminated or not.
 from __future__ import annotations
 
 import numbers
-import os
 from collections.abc import Callable
-from concurrent.futures import Future, ThreadPoolExecutor
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space, concatenate, create_empty_array
 
 from insertbench.env import InsertionEnv
-
-
-def available_cpus() -> int:
-    """CPUs this process may run on (the default thread count)."""
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+from insertbench.physics_threads import PhysicsThreads, available_cpus, check_count
 
 
 class InsertionVectorEnv(VectorEnv):
@@ -47,8 +36,8 @@ class InsertionVectorEnv(VectorEnv):
     def __init__(self, make_env: Callable[[], InsertionEnv], num_envs: int, max_episode_steps: int | None = None,
                  nthread: int | None = None, autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP):
         for name, value in (("num_envs", num_envs), ("nthread", nthread), ("max_episode_steps", max_episode_steps)):
-            if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 1):
-                raise ValueError(f"{name} must be a positive whole number, got {value!r}")
+            if value is not None:
+                check_count(name, value)
         self.autoreset_mode = AutoresetMode(autoreset_mode)
         self.envs = [make_env() for _ in range(num_envs)]
         if not all(isinstance(env, InsertionEnv) for env in self.envs):
@@ -63,8 +52,7 @@ class InsertionVectorEnv(VectorEnv):
         # The TimeLimit every id's single env carries (registered_env.make_env), and a shorter one if asked.
         self.max_episode_steps = min(first.max_episode_steps, max_episode_steps or first.max_episode_steps)
         self.nthread = min(num_envs, available_cpus()) if nthread is None else nthread
-        self._pool = ThreadPoolExecutor(self.nthread, thread_name_prefix="insertbench-physics") \
-            if self.nthread > 1 else None
+        self._physics: PhysicsThreads | None = PhysicsThreads(self.nthread)
         self._elapsed = np.zeros(num_envs, dtype=np.int64)
         self._ended = np.zeros(num_envs, dtype=np.bool_)  # the last step ended the episode
         self._obs: list[dict | None] = [None] * num_envs  # each env's latest observation
@@ -103,32 +91,22 @@ class InsertionVectorEnv(VectorEnv):
             raise RuntimeError(f"envs {np.flatnonzero(self._ended).tolist()} ended with autoreset disabled: "
                                "reset them first (reset(options={'reset_mask': ...}))")
         resetting = self._ended.copy() if self.autoreset_mode == AutoresetMode.NEXT_STEP else np.zeros_like(self._ended)
-        physics: dict[int, Future | None] = {}
+        stepping = np.flatnonzero(~resetting).tolist()
+        stepped = dict(zip(stepping, self._physics.step([self.envs[i] for i in stepping], actions[stepping])))
         obs, infos = self._obs, {}
         rewards = np.zeros(self.num_envs, dtype=np.float64)
         terminations, truncations = np.zeros_like(self._ended), np.zeros_like(self._ended)
-        try:
-            for i in np.flatnonzero(~resetting):
-                env = self.envs[i]
-                env.begin_step(actions[i])
-                env.monitor.prepare(env.model, env.data, env.physics.n_substeps)
-                physics[i] = self._pool.submit(env.monitor.simulate) if self._pool else None
-            for i, env in enumerate(self.envs):
-                if resetting[i]:
+        for i in range(self.num_envs):
+            if resetting[i]:
+                obs[i], info = self._reset_env(i, None, None)
+            else:
+                obs[i], rewards[i], terminations[i], truncations[i], info = stepped[i]
+                self._elapsed[i] += 1
+                truncations[i] |= self._elapsed[i] >= self.max_episode_steps  # gymnasium's TimeLimit
+                if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminations[i] or truncations[i]):
+                    infos = self._add_info(infos, {"final_obs": obs[i], "final_info": info}, i)
                     obs[i], info = self._reset_env(i, None, None)
-                else:
-                    self._finish_physics(env, physics.pop(i))
-                    obs[i], rewards[i], terminations[i], truncations[i], info = env.end_step()
-                    self._elapsed[i] += 1
-                    truncations[i] |= self._elapsed[i] >= self.max_episode_steps  # gymnasium's TimeLimit
-                    if self.autoreset_mode == AutoresetMode.SAME_STEP and (terminations[i] or truncations[i]):
-                        infos = self._add_info(infos, {"final_obs": obs[i], "final_info": info}, i)
-                        obs[i], info = self._reset_env(i, None, None)
-                infos = self._add_info(infos, info, i)
-        finally:
-            for future in physics.values():  # after an error: no thread may go on with an env's physics
-                if future is not None:
-                    future.exception()
+            infos = self._add_info(infos, info, i)
         self._ended = (terminations | truncations) if self.autoreset_mode != AutoresetMode.SAME_STEP \
             else np.zeros_like(self._ended)
         return self._batch(), rewards, terminations, truncations, infos
@@ -137,9 +115,9 @@ class InsertionVectorEnv(VectorEnv):
         return tuple(env.render() for env in self.envs)
 
     def close_extras(self, **kwargs):
-        if self._pool is not None:
-            self._pool.shutdown(wait=True)
-            self._pool = None
+        if self._physics is not None:
+            self._physics.close()
+            self._physics = None
         for env in self.envs:
             env.close()
 
@@ -147,14 +125,6 @@ class InsertionVectorEnv(VectorEnv):
     def _reset_env(self, i: int, seed: int | None, options: dict | None):
         self._elapsed[i], self._ended[i] = 0, False
         return self.envs[i].reset(seed=seed, options=options)
-
-    @staticmethod
-    def _finish_physics(env: InsertionEnv, future: Future | None) -> None:
-        if future is None:
-            env.monitor.simulate()
-        else:
-            future.result()
-        env.monitor.fold_simulated()
 
     def _batch(self) -> dict:
         """The envs' latest observations, batched into new arrays."""

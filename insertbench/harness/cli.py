@@ -27,6 +27,9 @@ def add_parsers(sub) -> None:
     ev.add_argument("--batch-size", type=int, default=1, metavar="B",
                     help="episodes each worker runs in lock-step, one batched policy call per step "
                          "(the policy's act_batch; default 1: unbatched)")
+    ev.add_argument("--physics-threads", type=int, default=None, metavar="N",
+                    help="threads per worker stepping its batch's physics together (results do not depend on "
+                         "it; default: the batch size, at most the CPUs per worker)")
     ev.add_argument("--out", default=None, help="results file (JSON); without it nothing is written")
     ev.add_argument("--resume", action="store_true", help="continue the killed or finished run of --out (start it if there is none)")
     ev.add_argument("--step-timeout", type=float, default=DEFAULT_STEP_TIMEOUT_S, metavar="S",
@@ -82,7 +85,7 @@ def cmd_eval(args) -> int:
         config = EvalConfig(policy=args.policy, checkpoint=args.checkpoint, policy_kwargs=args.policy_kwargs,
                             tasks=tuple(resolve_tasks(args.tasks)), splits=tuple(args.splits.split(",")),
                             episodes=args.episodes, workers=args.workers, batch_size=args.batch_size,
-                            step_timeout_s=args.step_timeout,
+                            physics_threads=args.physics_threads, step_timeout_s=args.step_timeout,
                             seeds=args.seeds, max_steps=args.max_steps, out=args.out, resume=args.resume,
                             progress=not args.quiet, backend=args.backend, address=args.address)
         config.validate()

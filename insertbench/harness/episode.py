@@ -13,11 +13,14 @@ import traceback
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import gymnasium as gym
 import numpy as np
 
 from insertbench import se3
 from insertbench.env import FAILURE_CLASSES as ENV_FAILURE_CLASSES
+from insertbench.env import InsertionEnv
 from insertbench.harness.protocol import GOAL_KEYS, PRIVILEGED_INFO_KEY, TaskInfo, has_finished
+from insertbench.physics_threads import PhysicsThreads, check_count
 
 FAILURE_CLASSES = ENV_FAILURE_CLASSES + ("policy_error",)
 TIMING_FIELDS = ("wall_s", "policy_s")  # wall-clock measurements: differ between identical runs
@@ -185,16 +188,23 @@ class BatchError(Exception):
 
 
 def run_batch(envs: list, policy, jobs: list[EpisodeJob], observations: tuple[str, ...], privileged: bool,
-              on_done: Callable[[dict], None], max_steps: int | None = None, watch: Watch | None = None) -> None:
+              on_done: Callable[[dict], None], max_steps: int | None = None, watch: Watch | None = None,
+              physics_threads: int = 1) -> None:
     """Run the episodes ``jobs`` in lock-step, ``jobs[i]`` in ``envs[i]`` (one task), with
     one ``act_batch`` call per step for the episodes not yet ended; ``on_done(record)`` as
     each ends, the same record ``run_episode`` gives (per episode: its own env seed and
     policy seed, and the same end conditions in the same order). ``wall_s`` is the batch's
     time until the episode ended, ``policy_s`` its share of each batched call. Raises
-    ``BatchError`` with the episodes not yet ended when a batched call fails."""
+    ``BatchError`` with the episodes not yet ended when a batched call fails.
+
+    Between policy calls the envs step together, their physics on ``physics_threads``
+    threads (insertbench.physics_threads; at most one per env, 1: all in this thread): the
+    records do not depend on it. The envs are ``gymnasium.make``'s (``time_limit_of``)."""
     if len(envs) != len(jobs) or not jobs or len({job.env_id for job in jobs}) != 1:
         raise ValueError(f"a batch needs one env per episode, all of one task, got {len(envs)} envs for "
                          f"{[job.key for job in jobs]}")
+    check_count("physics_threads", physics_threads)
+    limits = [time_limit_of(env) for env in envs]
     watch = watch or Watch()
     t0 = time.perf_counter()
     n, steps = len(jobs), 0
@@ -228,39 +238,69 @@ def run_batch(envs: list, policy, jobs: list[EpisodeJob], observations: tuple[st
     call("reset_batch", policy.reset_batch, [_task_info(env, job, o, observations)
                                              for env, job, o in zip(envs, jobs, obs)])
     finished_batch = getattr(policy, "finished_batch", None)
-    while active:
-        views = [_view(obs[i], infos[i], observations, privileged) if i in active else None for i in range(n)]
-        actions = call("act_batch", policy.act_batch, views)
-        try:
-            actions = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError):
-            actions = None
-        if actions is None or actions.shape != (n, *shape):
-            got = "no array" if actions is None else f"shape {actions.shape}"
-            raise BatchError(f"act_batch() returned {got}, expected {(n, *shape)}", [jobs[i] for i in active])
-        steps += 1
-        for i in list(active):
+    with PhysicsThreads(min(physics_threads, n)) as physics:
+        while active:
+            views = [_view(obs[i], infos[i], observations, privileged) if i in active else None for i in range(n)]
+            actions = call("act_batch", policy.act_batch, views)
             try:
-                action = check_action(actions[i], shape)
-            except PolicyError as exc:
-                end(i, success=False, failure_class="policy_error", failure_message=str(exc)[:2000],
-                    success_time_s=None)
-                continue
-            obs[i], _, terminated, truncated, infos[i] = envs[i].step(action)
-            progress[i].update(steps, infos[i])
-            if terminated or truncated:
-                end(i, success=bool(infos[i]["is_success"]), failure_class=infos[i]["failure_class"],
-                    failure_message=None, success_time_s=infos[i]["success_time_s"])
-        if callable(finished_batch) and active:
-            flags = call("finished_batch", finished_batch)
-            for i in list(active):
-                if flags[i]:
-                    end(i, success=False, failure_class=envs[i].unwrapped.failure_class_now(), success_time_s=None,
-                        failure_message=f"ended by the policy at {progress[i].sim_time_s:.2f} s")
-        if max_steps is not None and steps >= max_steps:
-            for i in list(active):
-                end(i, success=False, failure_class="timeout", success_time_s=None,
-                    failure_message=f"stopped by the harness at max_steps={max_steps}")
+                actions = np.asarray(actions, dtype=np.float64)
+            except (TypeError, ValueError):
+                actions = None
+            if actions is None or actions.shape != (n, *shape):
+                got = "no array" if actions is None else f"shape {actions.shape}"
+                raise BatchError(f"act_batch() returned {got}, expected {(n, *shape)}", [jobs[i] for i in active])
+            steps += 1
+            checked = {}  # per active episode: its action, or why it is not one
+            for i in active:
+                try:
+                    checked[i] = check_action(actions[i], shape)
+                except PolicyError as exc:
+                    checked[i] = exc
+            moving = [i for i in active if not isinstance(checked[i], PolicyError)]
+            stepped = dict(zip(moving, physics.step([envs[i].unwrapped for i in moving],
+                                                    [checked[i] for i in moving])))
+            for i in list(active):  # in episode order, as one env after another would end them
+                if i not in stepped:
+                    end(i, success=False, failure_class="policy_error", failure_message=str(checked[i])[:2000],
+                        success_time_s=None)
+                    continue
+                obs[i], _, terminated, truncated, infos[i] = stepped[i]
+                truncated = truncated or (limits[i] is not None and steps >= limits[i])  # gymnasium's TimeLimit
+                progress[i].update(steps, infos[i])
+                if terminated or truncated:
+                    end(i, success=bool(infos[i]["is_success"]), failure_class=infos[i]["failure_class"],
+                        failure_message=None, success_time_s=infos[i]["success_time_s"])
+            if callable(finished_batch) and active:
+                flags = call("finished_batch", finished_batch)
+                for i in list(active):
+                    if flags[i]:
+                        end(i, success=False, failure_class=envs[i].unwrapped.failure_class_now(),
+                            success_time_s=None, failure_message=f"ended by the policy at {progress[i].sim_time_s:.2f} s")
+            if max_steps is not None and steps >= max_steps:
+                for i in list(active):
+                    end(i, success=False, failure_class="timeout", success_time_s=None,
+                        failure_message=f"stopped by the harness at max_steps={max_steps}")
+
+
+# Wrappers whose step run_batch can stand in for while it steps the InsertionEnv's phases itself.
+_PASS_THROUGH_WRAPPERS = (gym.wrappers.OrderEnforcing, gym.wrappers.PassiveEnvChecker)
+
+
+def time_limit_of(env) -> int | None:
+    """The step limit of ``env``'s ``TimeLimit`` wrappers (None without one); ValueError for
+    any other wrapper than ``gymnasium.make``'s (``OrderEnforcing``, ``PassiveEnvChecker``)
+    around an ``InsertionEnv``: ``run_batch`` steps the env's phases, bypassing their ``step``."""
+    limit, layer = None, env
+    while isinstance(layer, gym.Wrapper):
+        if isinstance(layer, gym.wrappers.TimeLimit):
+            limit = layer._max_episode_steps if limit is None else min(limit, layer._max_episode_steps)
+        elif not isinstance(layer, _PASS_THROUGH_WRAPPERS):
+            raise ValueError(f"run_batch steps the InsertionEnv itself and cannot apply the wrapper "
+                             f"{type(layer).__name__} of {env}: give it gymnasium.make's envs")
+        layer = layer.env
+    if not isinstance(layer, InsertionEnv):
+        raise ValueError(f"run_batch needs InsertionEnvs, got {env}")
+    return limit
 
 
 def _task_info(env, job: EpisodeJob, obs: dict, observations: tuple[str, ...]) -> TaskInfo:

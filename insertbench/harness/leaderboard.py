@@ -236,8 +236,10 @@ def _task_label(env_id: str) -> str:
 
 
 # What the files pooled into one row may differ in: how and where they were run (provenance,
-# workers), the checkpoint (one per training seed), the episode count, and the seed itself.
-_NOT_POOLED_ON = {"policy": ("checkpoint", "checkpoint_sha256", "training"), "settings": ("workers", "episodes")}
+# workers, physics threads), the checkpoint (one per training seed), the episode count, and
+# the seed itself.
+_NOT_POOLED_ON = {"policy": ("checkpoint", "checkpoint_sha256", "training"),
+                  "settings": ("workers", "physics_threads", "episodes")}
 
 
 def pool_key(doc: dict) -> str | None:

@@ -21,6 +21,7 @@ from insertbench.harness.backends import BACKENDS, Backend, LocalBackend
 from insertbench.harness.pool import HarnessError
 from insertbench.harness.seeds import SEED_MODES, episode_seeds, salt_digest, salt_from_environment
 from insertbench.harness.worker import WorkerConfig
+from insertbench.physics_threads import available_cpus
 from insertbench.tasks import SPLITS, registered_ids
 
 DEFAULT_STEP_TIMEOUT_S = 30.0
@@ -28,10 +29,14 @@ DEFAULT_STEP_TIMEOUT_S = 30.0
 
 def default_workers() -> int:
     """One worker per core this process may use (episodes are single-threaded)."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not Linux
-        return max(1, os.cpu_count() or 1)
+    return max(1, available_cpus())
+
+
+def default_physics_threads(workers: int, batch_size: int) -> int:
+    """Threads per worker for its batch's physics: one per episode of the batch, at most
+    the worker's share of the CPUs (with as many workers as cores, 1: a second thread per
+    worker has no core to run on)."""
+    return max(1, min(batch_size, available_cpus() // workers))
 
 
 @dataclass(frozen=True)
@@ -44,6 +49,7 @@ class EvalConfig:
     episodes: int = 100  # per task and split
     workers: int = field(default_factory=default_workers)
     batch_size: int = 1  # episodes per worker in lock-step (the policy's batched protocol when > 1)
+    physics_threads: int | None = None  # per worker, for a batch's physics; None: default_physics_threads
     step_timeout_s: float = DEFAULT_STEP_TIMEOUT_S  # per reset()/act() call
     load_timeout_s: float = 600.0  # for building the policy (checkpoint loading)
     seeds: str = "public"  # or "salted" (salt from INSERTBENCH_SEED_SALT)
@@ -69,6 +75,8 @@ class EvalConfig:
             raise ValueError(f"workers must be >= 1, got {self.workers}")
         if self.batch_size < 1:
             raise ValueError(f"batch_size must be >= 1, got {self.batch_size}")
+        if self.physics_threads is not None and self.physics_threads < 1:
+            raise ValueError(f"physics_threads must be >= 1 or None, got {self.physics_threads}")
         if not self.step_timeout_s > 0 or not self.load_timeout_s > 0:
             raise ValueError("timeouts must be > 0 s")
         if self.seeds not in SEED_MODES:
@@ -93,6 +101,8 @@ def evaluate(config: EvalConfig, backend: Backend | None = None) -> dict:
     The episodes run on ``backend`` (default: the one ``config`` names, made and closed here)."""
     config.validate()
     ref = loading.resolve(config.policy)
+    physics_threads = min(config.batch_size, config.physics_threads or
+                          default_physics_threads(config.workers, config.batch_size))
     salt = salt_from_environment() if config.seeds == "salted" else None
     expected = {
         "policy": {"id": ref.policy_id, "target": ref.target, "source": ref.source, "checkpoint": config.checkpoint,
@@ -101,6 +111,7 @@ def evaluate(config: EvalConfig, backend: Backend | None = None) -> dict:
         "seeds": {"mode": config.seeds, "salt_sha256": salt_digest(salt) if salt else None},
         "settings": {"tasks": list(config.tasks), "splits": list(config.splits), "episodes": config.episodes,
                      "workers": config.workers, "batch_size": config.batch_size,
+                     "physics_threads": physics_threads,
                      "step_timeout_s": float(config.step_timeout_s),
                      "max_steps": config.max_steps},
         "tasks": results.task_fingerprints(config.tasks),
@@ -143,7 +154,7 @@ def evaluate(config: EvalConfig, backend: Backend | None = None) -> dict:
     worker_config = WorkerConfig(policy_target=ref.target, checkpoint=config.checkpoint,
                                  policy_kwargs=dict(config.policy_kwargs), step_timeout_s=config.step_timeout_s,
                                  load_timeout_s=config.load_timeout_s, max_steps=config.max_steps,
-                                 import_dir=os.getcwd())
+                                 physics_threads=physics_threads, import_dir=os.getcwd())
     own = backend is None and bool(jobs)
     try:
         if jobs:
@@ -183,10 +194,11 @@ def _seed_pair(split: str, index: int, salt: str | None) -> tuple[int, int]:
     return s.env_seed, s.policy_seed
 
 
-# Header fields a resumed run must share with the run it continues (workers may differ).
+# Header fields a resumed run must share with the run it continues (workers and physics
+# threads may differ: they change the speed, not the results).
 def _run_identity(header: dict) -> dict:
     policy = {k: header["policy"][k] for k in ("id", "target", "checkpoint_sha256", "kwargs")}
-    settings = {k: v for k, v in header["settings"].items() if k != "workers"}
+    settings = {k: v for k, v in header["settings"].items() if k not in ("workers", "physics_threads")}
     return {"policy": policy, "seeds": header["seeds"], "settings": settings, "tasks": header["tasks"]}
 
 

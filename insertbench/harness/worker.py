@@ -47,6 +47,7 @@ class WorkerConfig:
     step_timeout_s: float = 30.0
     load_timeout_s: float = 600.0
     max_steps: int | None = None
+    physics_threads: int = 1  # threads for a batch's physics (insertbench.physics_threads)
     # Put first on the workers' sys.path, as ``python -m`` puts the current directory: an
     # import path of a module beside the user finds it whatever started the harness.
     import_dir: str | None = None
@@ -135,7 +136,7 @@ class JobRunner:
                                 max_steps=self.config.max_steps, watch=watch, exits_fail_episode=True))
             return
         run_batch(task_envs[:len(jobs)], self.policy, jobs, self.observations, privileged, on_done=on_done,
-                  max_steps=self.config.max_steps, watch=watch)
+                  max_steps=self.config.max_steps, watch=watch, physics_threads=self.config.physics_threads)
 
 
 def worker_main(conn, shared, config: WorkerConfig) -> None:

@@ -98,11 +98,12 @@ def _untimed(rec):
 BATCH = [EpisodeJob(ENV_ID, "id", index=i, seed=1_000_000 + i, policy_seed=100 + i) for i in range(3)]
 
 
-def test_a_batch_records_each_episode_as_it_runs_alone():
+@pytest.mark.parametrize("physics_threads", [1, 2, 3])
+def test_a_batch_records_each_episode_as_it_runs_alone(physics_threads):
     envs = [gym.make(ENV_ID, disable_env_checker=True) for _ in BATCH]
     done = []
     run_batch(envs, BatchedJitter(end_after=3), BATCH, ("ee_pose",), privileged=False, on_done=done.append,
-              max_steps=4)
+              max_steps=4, physics_threads=physics_threads)
     alone = [run_episode(envs[0], BatchedJitter(end_after=3), job, ("ee_pose",), privileged=False, max_steps=4)
              for job in BATCH]
     # Policy seeds 100, 101, 102 (end_after + seed % 3 = 4, 5, 3 steps): the third episode
@@ -113,6 +114,18 @@ def test_a_batch_records_each_episode_as_it_runs_alone():
     assert [e["failure_message"][:8] for e in done] == ["ended by", "stopped ", "ended by"]
     assert [_untimed(e) for e in done] == [_untimed(e) for e in alone]
     assert len({e["final_depth_mm"] for e in done}) == 3
+
+
+def test_a_batch_keeps_the_envs_time_limit_and_refuses_wrappers_it_would_bypass():
+    envs = [gym.make(ENV_ID, disable_env_checker=True, max_episode_steps=3) for _ in BATCH]
+    done = []
+    run_batch(envs, BatchedJitter(), BATCH, ("ee_pose",), privileged=False, on_done=done.append, physics_threads=2)
+    alone = [run_episode(envs[0], BatchedJitter(), job, ("ee_pose",), privileged=False) for job in BATCH]
+    assert [e["steps"] for e in done] == [3, 3, 3]  # truncated by the TimeLimit, as alone
+    assert [_untimed(e) for e in done] == [_untimed(e) for e in alone]
+    wrapped = [gym.wrappers.ClipAction(gym.make(ENV_ID, disable_env_checker=True)) for _ in BATCH]
+    with pytest.raises(ValueError, match="cannot apply the wrapper ClipAction"):
+        run_batch(wrapped, BatchedJitter(), BATCH, ("ee_pose",), privileged=False, on_done=done.append)
 
 
 def test_a_failing_batched_call_names_the_episodes_left_to_rerun():

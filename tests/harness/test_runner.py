@@ -15,6 +15,7 @@ from insertbench.harness import results
 from insertbench.harness.cli import format_table
 from insertbench.harness.episode import TIMING_FIELDS
 from insertbench.harness.pool import HarnessError
+from insertbench.harness import runner
 from insertbench.harness.runner import EvalConfig, evaluate
 from insertbench.tasks import registered_ids
 
@@ -167,9 +168,10 @@ def test_a_policy_raising_systemexit_or_keyboardinterrupt_fails_its_episode_with
 
 
 def _unbatched_view(doc: dict) -> dict:
-    """The document without timings, the batch size and the fallback notes."""
+    """The document without timings, the batch size, the physics threads and the fallback notes."""
     doc = _strip_timing(doc)
     doc["settings"].pop("batch_size")
+    doc["settings"].pop("physics_threads")
     for e in doc["episodes"]:
         e.pop("batch_fallback")
     return doc
@@ -193,13 +195,21 @@ def test_a_failing_batch_costs_no_episode_and_is_rerun_unbatched(fail, message):
     assert _unbatched_view(batched) == _unbatched_view(unbatched)
 
 
-def test_a_batch_gives_each_episode_what_it_gets_alone():
+def test_a_batch_gives_each_episode_what_it_gets_alone_whatever_its_physics_threads():
     args = dict(policy="harness_test_policies:batched_jitter", policy_kwargs={"end_after": 3}, tasks=TASKS[1:2],
                 splits=("id", "ood"), episodes=3, workers=1, max_steps=5, progress=False)
-    batched, unbatched = evaluate(EvalConfig(**args, batch_size=3)), evaluate(EvalConfig(**args))
-    assert all(e["batch_fallback"] is None for e in batched["episodes"])
-    assert len({e["steps"] for e in batched["episodes"]}) > 1  # members of a batch ended at different steps
-    assert _unbatched_view(batched) == _unbatched_view(unbatched)
+    unbatched = evaluate(EvalConfig(**args))
+    serial, threaded = (evaluate(EvalConfig(**args, batch_size=3, physics_threads=n)) for n in (1, 3))
+    assert [doc["settings"]["physics_threads"] for doc in (unbatched, serial, threaded)] == [1, 1, 3]
+    assert all(e["batch_fallback"] is None for e in serial["episodes"] + threaded["episodes"])
+    assert len({e["steps"] for e in threaded["episodes"]}) > 1  # members of a batch ended at different steps
+    assert _unbatched_view(threaded) == _unbatched_view(serial) == _unbatched_view(unbatched)
+
+
+def test_the_default_physics_threads_share_the_cpus_among_the_workers(monkeypatch):
+    monkeypatch.setattr(runner, "available_cpus", lambda: 4)
+    assert [runner.default_physics_threads(w, 8) for w in (1, 2, 3, 4, 8)] == [4, 2, 1, 1, 1]
+    assert runner.default_physics_threads(1, 2) == 2  # no more threads than episodes in a batch
 
 
 def test_a_batch_size_for_a_policy_without_the_batched_protocol_is_refused():

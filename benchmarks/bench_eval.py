@@ -103,8 +103,10 @@ def main() -> None:
         if args.quick_model:
             policies, checkpoint = ["posedp"], quick_checkpoint(args.quick_model, tasks[0], tmp)
         print(f"{os.cpu_count()} CPUs; {len(tasks)} tasks x {len(splits)} splits x {args.episodes} episodes per run"
-              + (f"; max {args.max_steps} steps, projected at {ref_steps:.0f} steps per episode ({args.reference.name})"
-                 if ref_steps else ""))
+              + (f"; max {args.max_steps} steps, projected at {ref_steps:.0f} steps per episode ({args.reference})"
+                 if ref_steps else "")
+              + (f"; no reference results at {args.reference}: projected by the cut episodes (--reference)"
+                 if args.max_steps and not ref_steps else ""))
         print(f"{'policy':24s} {'workers':>7s} {'batch':>5s} {'threads':>7s} {'episodes':>8s} {'wall s':>7s} "
               f"{'ep/min':>7s} "
               f"{'steps/ep':>8s} {'steps/s':>7s} {'speed-up':>8s} {'cpu s/ep':>8s} {'success':>8s} "

@@ -205,6 +205,7 @@ def run_batch(envs: list, policy, jobs: list[EpisodeJob], observations: tuple[st
                          f"{[job.key for job in jobs]}")
     check_count("physics_threads", physics_threads)
     limits = [time_limit_of(env) for env in envs]
+    bases = [env.unwrapped for env in envs]  # stepped in phases (insertbench.physics_threads)
     watch = watch or Watch()
     t0 = time.perf_counter()
     n, steps = len(jobs), 0
@@ -257,8 +258,7 @@ def run_batch(envs: list, policy, jobs: list[EpisodeJob], observations: tuple[st
                 except PolicyError as exc:
                     checked[i] = exc
             moving = [i for i in active if not isinstance(checked[i], PolicyError)]
-            stepped = dict(zip(moving, physics.step([envs[i].unwrapped for i in moving],
-                                                    [checked[i] for i in moving])))
+            stepped = dict(zip(moving, physics.step([bases[i] for i in moving], [checked[i] for i in moving])))
             for i in list(active):  # in episode order, as one env after another would end them
                 if i not in stepped:
                     end(i, success=False, failure_class="policy_error", failure_message=str(checked[i])[:2000],
@@ -274,7 +274,7 @@ def run_batch(envs: list, policy, jobs: list[EpisodeJob], observations: tuple[st
                 flags = call("finished_batch", finished_batch)
                 for i in list(active):
                     if flags[i]:
-                        end(i, success=False, failure_class=envs[i].unwrapped.failure_class_now(),
+                        end(i, success=False, failure_class=bases[i].failure_class_now(),
                             success_time_s=None, failure_message=f"ended by the policy at {progress[i].sim_time_s:.2f} s")
             if max_steps is not None and steps >= max_steps:
                 for i in list(active):

@@ -12,30 +12,19 @@ from __future__ import annotations
 
 import argparse
 import sys
-from importlib.metadata import entry_points
 
 import insertbench  # noqa: F401  (registers the ids)
-from insertbench.demos import cli as demos_cli
-from insertbench.geometry import assets_cli
-from insertbench.harness import cli as harness_cli
+from insertbench import commands
 from insertbench.reproduce import cli as reproduce_cli
-
-# More subcommands, from any installed package: name -> "module:add_parsers" (pyproject.toml).
-COMMAND_GROUP = "insertbench.commands"
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The ``insertbench`` command line with every subcommand (insertbench reproduce checks
-    its recipes' commands against it)."""
+    """The ``insertbench`` command line with every subcommand."""
     parser = argparse.ArgumentParser(prog="insertbench", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
-    harness_cli.add_parsers(sub)  # eval, leaderboard
-    demos_cli.add_parsers(sub)  # demos, plot
-    assets_cli.add_parser(sub)  # assets build|check
+    commands.add_parsers(sub)  # eval, leaderboard, demos, plot, assets, and other packages' train, pretrain
     reproduce_cli.add_parsers(sub)  # reproduce
-    for command in entry_points(group=COMMAND_GROUP):  # train posedp|spot (torch only when it runs)
-        command.load()(sub)
     return parser
 
 

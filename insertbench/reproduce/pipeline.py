@@ -234,11 +234,12 @@ class _Run:
 
     # ----------------------------------------------------------------- helpers
     def check_commands(self) -> None:
-        """Every pre-stage's and training's command parses on the ``insertbench`` command line
-        (ReproduceError otherwise): a recipe's typo fails here, not after its demonstrations."""
-        from insertbench.cli import build_parser
+        """Every pre-stage's and training's command parses as one of the registered packages'
+        ``insertbench`` subcommands (insertbench.commands; ReproduceError otherwise): a
+        recipe's typo fails here, not after its demonstrations."""
+        from insertbench.commands import command_parser
 
-        parser = build_parser()
+        parser = command_parser()
         argvs = [(f"pre-stage {pre.name}", self._pre_argv(pre)) for pre in self.pre_stages.values()]
         argvs += [(f"recipe {r.method}", self._train_argv(r, self.profile.tasks[0])) for r in self.recipes.values()]
         for owner, argv in argvs:

@@ -9,7 +9,7 @@ from insertbench.harness.runner import EvalConfig, evaluate
 
 ray = pytest.importorskip("ray")
 
-TASKS = ("InsertBench/Plug-v1", "InsertBench/USBC-v1")
+TASKS = ("InsertBench/Plug-v1", "InsertBench/MetalPart-0.28mm-v1")  # the cheapest physics: CI's time
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ import gymnasium as gym
 import pytest
 
 from entry_point_helpers import declared_entry_points, declared_policy_entry_points, write_dist_info
-from insertbench.cli import build_parser
+from insertbench.commands import command_parser
 from insertbench.harness.paper import paper_rows
 from insertbench.reproduce.pipeline import select_recipes
 from insertbench.reproduce.profiles import PROFILES
@@ -82,7 +82,7 @@ def test_the_recorded_observations_are_what_each_trainer_reads():
 
 
 def test_the_shipped_commands_parse_on_the_command_line():
-    parser = build_parser()
+    parser = command_parser()  # what reproduce checks recipes against
     expected = {"posedp": "cmd_train", "spot": "cmd_train", "rise": "cmd_train", "rpdp": "cmd_train",
                 "rpdp-cat": "cmd_train", "act": "cmd_train_act"}
     recipes = load_recipes()

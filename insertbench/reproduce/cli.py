@@ -16,7 +16,7 @@ def add_parsers(sub) -> None:
                        description="Run demonstrations -> training -> evaluation -> tables into --out; every "
                                    "stage resumes after a kill (--resume).")
     r.add_argument("--profile", choices=sorted(PROFILES), default="quick",
-                   help="quick: 3 tasks, fewer training steps, 16 episodes per cell; full: the protocol")
+                   help="quick: 3 tasks, fewer training steps, 12 episodes per cell; full: the protocol")
     r.add_argument("--methods", default="",
                    help="comma-separated methods (default: the profile's, quick posedp,spot; full every "
                         "registered recipe)")

@@ -8,8 +8,8 @@
   demonstrations as ``full`` (the 50 of ACT and the RISE-like too: the paper gives them five
   times the pose methods' demonstrations, and recording them costs far less than their
   training), each recipe's ``quick`` training (fewer steps: its numbers are biased low, not
-  only less certain), 16 episodes per cell (a Wilson 95 % interval about ±22 points wide at
-  50 %), sized to finish within about 45 minutes on 2 cores for its default methods, PoseDP
+  only less certain), 12 episodes per cell (a Wilson 95 % interval about ±25 points wide at
+  50 %), sized to finish within 45 minutes on 2 cores for its default methods, PoseDP
   and SPOT-style (docs/reproduce.md, "Cost"); the others run through ``--methods``. Its
   tables say so.
 
@@ -64,7 +64,7 @@ QUICK_TASKS = ("InsertBench/Plug-v1", "InsertBench/MetalPart-0.08mm-v1", "Insert
 PROFILES = {
     "full": Profile("full", tuple(registered_ids()), demos=10, episodes=100,
                     note="the paper's protocol as the leaderboard uses it"),
-    "quick": Profile("quick", QUICK_TASKS, demos=10, episodes=16, methods=("posedp", "spot"),
-                     note="a reduced protocol: 3 tasks, 16 episodes per cell (intervals about ±22 points wide), "
+    "quick": Profile("quick", QUICK_TASKS, demos=10, episodes=12, methods=("posedp", "spot"),
+                     note="a reduced protocol: 3 tasks, 12 episodes per cell (intervals about ±25 points wide), "
                           "and fewer training steps, which bias the success rates low"),
 }

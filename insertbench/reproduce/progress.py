@@ -18,13 +18,13 @@ from dataclasses import dataclass, field
 # "Cost"): a demonstration attempt of the human-like expert (MetalPart 0.08 mm: 24 CPU-s for
 # 3 attempts, start-up included), a training step of the cpu-size U-Net at batch 80 on one
 # thread (0.27 s; 11 s of start-up per training, spread over its steps here), and an
-# evaluation episode of PoseDP / SPOT-style (23 s for one run to the 30 s limit on MetalPart
-# 0.08 mm, about half that where it succeeds or on Plug's coarser timestep), and a step of
+# evaluation episode of PoseDP / SPOT-style (22-23 s on average over the quick profile's
+# three tasks, from the episodes' wall_s in a quiet run with 2 workers), and a step of
 # RPDP's encoder pretraining at batch 32 on one thread (60 steps 49.6 CPU-s against 10 steps
 # 21.4; the rendering of its pairs, some 16 s for 16 pairs with start-up, is not counted).
 # Other policies' training steps cost more (RPDP about 7 times PoseDP's): the estimate
 # rescales itself once the first trainings end.
-UNIT_COST_S = {"demos": 8.0, "pretrain": 0.57, "train": 0.28, "eval": 19.0}
+UNIT_COST_S = {"demos": 8.0, "pretrain": 0.57, "train": 0.28, "eval": 23.0}
 STAGES = ("demos", "pretrain", "train", "eval", "tables")
 # A run's stages: "pretrain" only where a recipe has a pre-stage (Recipe.pretrain).
 WITHOUT_PRETRAIN = tuple(s for s in STAGES if s != "pretrain")

@@ -15,8 +15,10 @@ def add_parsers(sub) -> None:
                                          "with a training recipe (docs/reproduce.md)",
                        description="Run demonstrations -> training -> evaluation -> tables into --out; every "
                                    "stage resumes after a kill (--resume).")
+    quick = PROFILES["quick"]
     r.add_argument("--profile", choices=sorted(PROFILES), default="quick",
-                   help="quick: 3 tasks, fewer training steps, 12 episodes per cell; full: the protocol")
+                   help=f"quick: {len(quick.tasks)} tasks, fewer training steps, {quick.episodes} episodes per "
+                        "cell; full: the protocol")
     r.add_argument("--methods", default="",
                    help="comma-separated methods (default: the profile's, quick posedp,spot; full every "
                         "registered recipe)")

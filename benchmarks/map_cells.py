@@ -7,7 +7,10 @@ each cell makes its env with ``gymnasium.make`` and runs the harness's own episo
 (insertbench.harness.episode.run_episode: the same records and failure classes) on the
 harness's public ``id`` seeds (insertbench.harness.seeds), episode i of every cell on the
 same seeds, so cells compare pairwise. Cells run in worker processes (one env each); each
-finished cell is appended to a JSONL file, which ``--resume`` reads to skip it.
+finished cell is appended to a JSONL file, which ``--resume`` reads to skip it. Each finished
+episode is appended as it ends to ``<out>.episodes.jsonl``, from which ``--resume``
+continues an unfinished cell at its next episode (episode i runs on its own seeds, so the
+continued cell equals an uninterrupted one).
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ import multiprocessing
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from insertbench.harness.results import git_state
@@ -42,6 +45,7 @@ class Cell:
     task_id: str | None = None  # default: env_id
     split: str = "id"
     episodes: int = 30
+    log: str | None = None  # episode log (JSONL) the cell continues from and appends to; not in key()
 
     def key(self) -> str:
         """What a resumed run matches finished cells by: the parameters and the protocol."""
@@ -50,7 +54,9 @@ class Cell:
 
 
 def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
-    """The cell's episodes, in one env: ``{"key", "params", "episodes", "wall_s", "commit"}``."""
+    """The cell's episodes, in one env: ``{"key", "params", "episodes", "wall_s", "commit"}``
+    (``wall_s``: the episodes' own wall times, summed). With ``cell.log``, the episodes
+    already there for this cell are kept and each new one is appended as it ends."""
     import gymnasium as gym
 
     import insertbench  # noqa: F401  (registers the ids)
@@ -58,21 +64,43 @@ def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
     from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
     from insertbench.harness.seeds import episode_seeds
 
-    policy = make_policy()
-    observations = check_policy(policy)
-    env = gym.make(cell.env_id, obs_mode=obs_mode_for(observations), disable_env_checker=True, **cell.env_kwargs)
-    t0 = time.perf_counter()
-    episodes = []
-    try:
-        for i in range(cell.episodes):
-            seeds = episode_seeds(cell.split, i)
-            job = EpisodeJob(cell.task_id or cell.env_id, cell.split, i, seeds.env_seed, seeds.policy_seed)
-            rec = run_episode(env, policy, job, observations, is_privileged(policy))
-            episodes.append({k: rec[k] for k in EPISODE_FIELDS})
-    finally:
-        env.close()
-    return {"key": cell.key(), "params": cell.params, "episodes": episodes, "wall_s": time.perf_counter() - t0,
-            "commit": git_state()["commit"]}
+    key, commit = cell.key(), git_state()["commit"]
+    log = None if cell.log is None else Path(cell.log)
+    episodes = [] if log is None else read_episodes(log).get(key, [])[:cell.episodes]
+    if len(episodes) < cell.episodes:
+        policy = make_policy()
+        observations = check_policy(policy)
+        env = gym.make(cell.env_id, obs_mode=obs_mode_for(observations), disable_env_checker=True,
+                       **cell.env_kwargs)
+        try:
+            for i in range(len(episodes), cell.episodes):
+                seeds = episode_seeds(cell.split, i)
+                job = EpisodeJob(cell.task_id or cell.env_id, cell.split, i, seeds.env_seed, seeds.policy_seed)
+                rec = run_episode(env, policy, job, observations, is_privileged(policy))
+                episodes.append({k: rec[k] for k in EPISODE_FIELDS})
+                if log is not None:  # one short write per line: workers' appends do not interleave
+                    with log.open("a") as f:
+                        f.write(json.dumps({"key": key, "commit": commit, "episode": episodes[-1]}) + "\n")
+        finally:
+            env.close()
+    return {"key": key, "params": cell.params, "episodes": episodes, "wall_s": sum(e["wall_s"] for e in episodes),
+            "commit": commit}
+
+
+def episode_log_path(out: Path) -> Path:
+    """Where a map's finished episodes go as they end (beside its JSONL of finished cells)."""
+    return out.with_name(out.name + ".episodes.jsonl")
+
+
+def read_episodes(path: Path) -> dict[str, list[dict]]:
+    """The episode log's episodes by cell key, each cell's kept only while its indices run
+    0, 1, 2, ... (a torn last line is dropped: that episode runs again)."""
+    cells: dict[str, list[dict]] = {}
+    for row in _json_lines(path):
+        episodes = cells.setdefault(row["key"], [])
+        if row["episode"]["index"] == len(episodes):
+            episodes.append(row["episode"])
+    return cells
 
 
 def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, out: Path | None,
@@ -82,16 +110,24 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
     ends. ``worker`` must be a module-level function (it is pickled)."""
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
+    log = None if out is None else episode_log_path(out)
+    if out is not None and not resume:
+        for path in (out, log):
+            if path.exists() and path.stat().st_size:
+                raise SystemExit(f"{path} holds finished work: continue with --resume, or delete it")
     done = read_finished(out) if resume and out is not None else {}
-    if out is not None and not resume and out.exists() and out.stat().st_size:
-        raise SystemExit(f"{out} holds finished cells: continue with --resume, or delete it")
     todo = [c for c in cells if c.key() not in done]
-    if done:
-        print(f"resuming {out}: {len(cells) - len(todo)} of {len(cells)} cells finished", file=sys.stderr)
+    if resume and out is not None:
+        started = read_episodes(log)
+        partial = sum(min(len(started.get(c.key(), [])), c.episodes) for c in todo)
+        print(f"resuming {out}: {len(cells) - len(todo)} of {len(cells)} cells finished, "
+              f"{partial} episodes of the others", file=sys.stderr)
         commit = git_state()["commit"]
-        other = sorted({r.get("commit") for r in done.values()} - {commit}, key=str)
+        other = sorted({r.get("commit") for r in [*done.values(), *_json_lines(log)]} - {commit}, key=str)
         if other:  # the code changed between the parts of the run: the map mixes commits
-            print(f"warning: {out} has cells from commits {other}, this run is at {commit}", file=sys.stderr)
+            print(f"warning: {out} has work from commits {other}, this run is at {commit}", file=sys.stderr)
+    if log is not None:
+        todo = [replace(c, log=str(log)) for c in todo]
     if todo:
         if out is not None:
             out.parent.mkdir(parents=True, exist_ok=True)
@@ -110,19 +146,23 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
 def read_finished(path: Path) -> dict[str, dict]:
     """Finished cells of a JSONL file by key (none if it does not exist). A torn last line
     (a run killed while writing) is dropped: that cell runs again."""
+    return {result["key"]: result for result in _json_lines(path)}
+
+
+def _json_lines(path: Path) -> list[dict]:
+    """The JSON lines of ``path`` (none if it does not exist), a torn last line dropped."""
     if not path.exists():
-        return {}
-    done = {}
+        return []
+    rows = []
     lines = path.read_text().splitlines()
     for n, line in enumerate(lines):
         try:
-            result = json.loads(line)
+            rows.append(json.loads(line))
         except json.JSONDecodeError:
             if n == len(lines) - 1:
                 break
             raise SystemExit(f"{path}:{n + 1} is not a JSON line: {line[:80]!r}") from None
-        done[result["key"]] = result
-    return done
+    return rows
 
 
 def summary(result: dict) -> dict:
@@ -166,7 +206,8 @@ def add_arguments(parser: argparse.ArgumentParser, episodes: int, figure: Path, 
     parser.add_argument("--split", default="id")
     parser.add_argument("--workers", type=int, default=min(2, default_workers()), help="processes, one cell each")
     parser.add_argument("--out", type=Path, default=None, help="JSONL of finished cells")
-    parser.add_argument("--resume", action="store_true", help="skip the cells finished in --out")
+    parser.add_argument("--resume", action="store_true",
+                        help="skip the cells finished in --out; continue unfinished ones at their next episode")
     parser.add_argument("--figure", type=Path, default=None, help=f"PNG (default {figure}; --quick: none)")
     parser.add_argument("--quick", action="store_true", help=f"smoke run: {quick}")
 

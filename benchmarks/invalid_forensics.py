@@ -9,6 +9,7 @@ hand pose. The invalidating control step is replayed substep by substep from a c
 the state it started from (``mujoco.rollout`` and ``mj_step`` agree bit for bit).
 
     python benchmarks/invalid_forensics.py --policy pose-servo --tasks MetalPart-0.08mm-v1 --episodes 10
+    python benchmarks/invalid_forensics.py --policy pose-servo --tasks USBC-v1 --indices 23,32
 """
 
 from __future__ import annotations
@@ -129,16 +130,27 @@ def run(policy_name: str, env_id: str, index: int, env=None) -> dict:
             "slip_deg": round(rec["grasp_slip_deg"], 2), **found}
 
 
+def _indices(text: str) -> list[int]:
+    """Comma-separated episode indices, each >= 0 (an argparse type)."""
+    values = [int(v) for v in text.split(",")]
+    if any(v < 0 for v in values):
+        raise argparse.ArgumentTypeError(f"episode indices must be >= 0, got {text}")
+    return values
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--policy", choices=sorted(POLICIES), default="pose-servo")
     parser.add_argument("--tasks", default="MetalPart-0.08mm-v1")
     parser.add_argument("--episodes", type=int, default=10, help="id episodes 0 .. n-1 (the harness's public seeds)")
+    parser.add_argument("--indices", type=_indices, default=None,
+                        help="id episode indices instead, comma-separated (e.g. those an evaluation found invalid)")
     args = parser.parse_args()
+    indices = args.indices if args.indices is not None else range(args.episodes)
     for env_id in resolve_tasks(args.tasks):
         policy = POLICIES[args.policy]()
         env = gym.make(env_id, obs_mode=obs_mode_for(policy.observations), disable_env_checker=True)
-        for i in range(args.episodes):
+        for i in indices:
             print(json.dumps(run(args.policy, env_id, i, env)), flush=True)
         env.close()
 

@@ -254,7 +254,7 @@ def test_physics_settings_for_task(clearance_mm, control_hz):
     assert abs(n * dt - 1.0 / control_hz) <= 1e-15
     assert abs(physics.control_dt_s - 1.0 / control_hz) <= 1e-15
     gap_mm = clearance_mm / 2
-    timeconst = 0.125e-3 if 0 < gap_mm < 0.01 else 0.5e-3 if gap_mm < 0.05 else 1e-3  # by the per-side gap
+    timeconst = 0.125e-3 if 0 < gap_mm < 0.02 else 0.5e-3 if gap_mm < 0.05 else 1e-3  # by the per-side gap
     max_dt = timeconst / 4  # four steps per contact time constant (MuJoCo's floor is two)
     assert dt <= max_dt * (1 + 1e-12)
     # ... and the coarsest such timestep: one substep fewer would exceed the limit.
@@ -269,10 +269,10 @@ def test_physics_settings_default_is_30_hz():
     physics = PhysicsSettings.for_task(metal_part(0.28))
     assert physics.n_substeps == 134  # ceil(1 / (30 Hz * 0.25 ms)) = ceil(133.3)
     assert physics.timestep_s == pytest.approx(1.0 / 4020.0, rel=1e-15)
-    for tight in (metal_part(0.08), metal_part(0.03), usbc()):  # per-side gaps 40, 15, 45 um
+    for tight in (metal_part(0.08), metal_part(0.05), usbc()):  # per-side gaps 40, 25, 45 um
         assert PhysicsSettings.for_task(tight).n_substeps == 267  # ceil(1 / (30 Hz * 0.125 ms)) = ceil(266.7)
-    physics = PhysicsSettings.for_task(metal_part(0.01))  # 5 um
-    assert physics.n_substeps == 1067  # ceil(1 / (30 Hz * 0.03125 ms)) = ceil(1066.7)
+    for tightest in (metal_part(0.03), metal_part(0.01)):  # 15 and 5 um
+        assert PhysicsSettings.for_task(tightest).n_substeps == 1067  # ceil(1 / (30 Hz * 0.03125 ms)) = ceil(1066.7)
 
 
 def test_a_finer_step_keeps_the_contact_stiffness():

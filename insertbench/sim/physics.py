@@ -3,8 +3,9 @@
 Why each number (measured on MuJoCo 4.0.1, see docs/physics.md):
 - mating contacts ``solref = (timeconst, 1)``, critically damped, with the time constant
   by the per-side gap: 1 ms, 0.5 ms where the gap is under 50 um, 0.125 ms where it is
-  under 10 um (contact transients and steady penetration scale with it, and no success may
-  pass through a wall deeper than the gap, docs/physics.md);
+  under 20 um (contact transients and steady penetration scale with it, and no success may
+  pass through a wall deeper than the gap, docs/physics.md; at 0.5 ms a part twisted in a
+  15 um gap went up to 29 um into the walls);
 - timestep a quarter of that time constant (0.25 / 0.125 / 0.03125 ms): MuJoCo clamps the
   time constant at two timesteps, its stability floor, and at that floor a part wedged in
   the bore rattles in the grip and spins about its axis at the integrator's Nyquist rate,
@@ -26,7 +27,7 @@ from insertbench.tasks import TaskSpec
 
 COARSE_TIMECONST_S = 1e-3
 TIGHT_GAP_MM, TIGHT_TIMECONST_S = 0.05, 0.5e-3  # per-side gap below 50 um (and interference fits)
-TIGHTEST_GAP_MM, TIGHTEST_TIMECONST_S = 0.01, 0.125e-3  # a gap of under 10 um
+TIGHTEST_GAP_MM, TIGHTEST_TIMECONST_S = 0.02, 0.125e-3  # a gap of under 20 um (MetalPart 0.03 and 0.01 mm)
 STEPS_PER_TIMECONST = 4  # physics steps per contact time constant (MuJoCo's floor: 2)
 
 

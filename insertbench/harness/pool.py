@@ -8,7 +8,9 @@ pool watches each worker's shared deadline
 ``policy_error`` ("exceeded the step timeout"), and a fresh worker takes its place. A
 worker that dies mid-episode (a crash in the policy's native code, say) costs that episode
 the same way. What stops the run instead: the policy failing to load (every episode would
-fail the same way), and the environment raising (a benchmark bug, not the policy's).
+fail the same way), the environment raising (a benchmark bug, not the policy's), and a
+worker stopped from outside (SIGTERM, SIGINT or SIGHUP from a user or a session's end: the
+episode's outcome is unknown, so it is not recorded, and ``--resume`` runs it again).
 
 A batch's failure costs none of its episodes: when a batched call raises, hangs or kills
 the worker, the batch's episodes that had not ended are rerun one by one, unbatched, from
@@ -20,6 +22,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing as mp
 import os
+import signal
 import time
 from collections import deque
 from collections.abc import Callable
@@ -31,6 +34,9 @@ from insertbench.harness.worker import (DEADLINE, N_SHARED, SINGLE_THREAD_ENV, W
                                         progress_of, worker_main)
 
 POLL_S = 0.1  # how often deadlines are checked while no worker reports
+# Exit codes of a worker stopped by a signal someone sent it (the pool itself only sends
+# SIGKILL): not the policy's doing, so not the policy's failure.
+STOPPED_FROM_OUTSIDE = {-signal.SIGTERM: "SIGTERM", -signal.SIGINT: "SIGINT", -signal.SIGHUP: "SIGHUP"}
 START_METHOD = "spawn"  # never fork: a parent holding a GL context hangs fork-started workers
 
 
@@ -145,6 +151,9 @@ class WorkerPool:
             if not w.ready:
                 raise HarnessError(f"a worker died while loading the policy {self.config.policy_target} "
                                    f"(exit code {w.proc.exitcode})")
+            if w.jobs and w.proc.exitcode in STOPPED_FROM_OUTSIDE:
+                raise HarnessError(f"a worker running {[job.key for job in w.jobs]} was stopped from outside "
+                                   f"({STOPPED_FROM_OUTSIDE[w.proc.exitcode]}); its episode is not recorded")
             if w.jobs:
                 self._fail(w, pending, on_result, f"the worker process died (exit code {w.proc.exitcode}) during "
                                                   f"{phase_of(w.shared)}() at step {progress_of(w.shared).steps}")

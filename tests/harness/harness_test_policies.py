@@ -4,6 +4,7 @@ pytest puts this folder on sys.path and workers inherit it)."""
 from __future__ import annotations
 
 import os
+import signal
 import time
 
 import numpy as np
@@ -12,8 +13,9 @@ import numpy as np
 class Misbehaving:
     """Holds the start pose, then from step ``at_step`` on does what ``plan`` says for the
     task (keyed by the id without ``InsertBench/``): ``raise``, ``nan``, ``shape`` (a (7,)
-    action), ``hang``, ``exit`` (the process dies), ``sys_exit`` (raises SystemExit),
-    ``interrupt`` (raises KeyboardInterrupt) or ``ok``. With ``check_torch`` it imports
+    action), ``hang``, ``exit`` (the process dies), ``terminated`` (the process gets SIGTERM,
+    as from a user's ``kill``), ``sys_exit`` (raises SystemExit), ``interrupt`` (raises
+    KeyboardInterrupt) or ``ok``. With ``check_torch`` it imports
     torch when built and returns NaN if torch would run more than one thread; ``training``
     is its declared training record."""
 
@@ -47,6 +49,9 @@ class Misbehaving:
                 time.sleep(3600)
             if self.mode == "exit":
                 os._exit(7)
+            if self.mode == "terminated":
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(3600)  # the signal ends the process before this returns
             if self.mode == "sys_exit":
                 raise SystemExit(0)
             if self.mode == "interrupt":

@@ -1,5 +1,6 @@
 """The runner survives its policy (exceptions, NaN, wrong shapes, hangs, a dying process),
-and a run killed with SIGKILL and resumed equals one that was never interrupted."""
+stops without a record when a worker is stopped from outside, and a run killed with
+SIGKILL and resumed equals one that was never interrupted."""
 
 import json
 import os
@@ -90,6 +91,20 @@ def test_a_policy_that_cannot_load_stops_the_run_with_its_error():
     with pytest.raises(HarnessError, match="(?s)failed to load.*no attribute"):
         evaluate(EvalConfig(policy="harness_test_policies:not_there", tasks=TASKS[:1], splits=("id",), episodes=1,
                             workers=1, progress=False))
+
+
+def test_a_worker_stopped_from_outside_stops_the_run_without_recording_its_episode(tmp_path):
+    # A SIGTERM (a user's kill, a session's end) is not the policy's failure: recorded as
+    # policy_error it would be a wrong result that --resume keeps.
+    out = tmp_path / "stopped.json"
+    with pytest.raises(HarnessError, match=r"stopped from outside \(SIGTERM\); its episode is not recorded"):
+        evaluate(EvalConfig(policy="harness_test_policies:misbehaving",
+                            policy_kwargs={"plan": {"MetalPart-0.28mm-v1": "terminated"}, "at_step": 3},
+                            tasks=TASKS[:2], splits=("id",), episodes=1, workers=1, max_steps=6, out=str(out),
+                            progress=False))
+    _, done = results.read_log(results.log_path(out))
+    assert [(e["env_id"], e["failure_class"]) for e in done] == [("InsertBench/Plug-v1", "timeout")]
+    assert not out.exists()
 
 
 def _strip_timing(doc: dict) -> dict:

@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from insertbench.cli import main
+from insertbench.harness import results
 from insertbench.harness.seeds import episode_seeds
 
 
@@ -17,6 +18,7 @@ from insertbench.harness.seeds import episode_seeds
     (["eval", "--resume"], "resume needs"), (["eval", "--policy-kwargs", "[1]"], "JSON object"),
     (["eval", "--seeds", "salted"], "INSERTBENCH_SEED_SALT"),
     (["eval", "--address", "head:6379"], "it needs backend 'ray'"),
+    (["eval", "--status"], "--status needs --out"), (["eval", "--status", "--out", "/nonexistent/r.json"], "no run at"),
     (["reproduce", "--methods", "nope"], "no training recipe for nope"),
     (["reproduce", "--episodes", "0"], "demos and episodes must be >= 1"),
 ])
@@ -42,6 +44,21 @@ def test_eval_prints_a_table_and_writes_the_results(tmp_path, capsys):
     assert doc["summary"][0]["successes"] == 1
     with pytest.raises(SystemExit, match="exists"):  # never overwritten
         main(argv)
+
+    # --status: the finished file's table; then a run still going on, read from its log
+    # without touching it (its last line half written).
+    assert main(["eval", "--status", "--out", str(out)]) == 0
+    status = capsys.readouterr().out
+    assert "complete, 1 episodes" in status and "1/1" in status
+    header = {k: v for k, v in doc.items() if k not in ("episodes", "summary")}
+    header["settings"] = dict(header["settings"], episodes=3)
+    log = results.log_path(tmp_path / "running.json")
+    log.write_text(json.dumps(header) + "\n" + json.dumps(episode) + "\n" + '{"env_id": "InsertB')
+    size = log.stat().st_size
+    assert main(["eval", "--status", "--out", str(tmp_path / "running.json")]) == 0
+    status = capsys.readouterr().out
+    assert "1 of 3 episodes finished, not complete" in status and "1/1" in status
+    assert log.stat().st_size == size
 
 
 HOLD_STILL = '''

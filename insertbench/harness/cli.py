@@ -32,6 +32,9 @@ def add_parsers(sub) -> None:
                          "it; default: the batch size, at most the CPUs per worker)")
     ev.add_argument("--out", default=None, help="results file (JSON); without it nothing is written")
     ev.add_argument("--resume", action="store_true", help="continue the killed or finished run of --out (start it if there is none)")
+    ev.add_argument("--status", action="store_true",
+                    help="print the success table of --out's run so far, running or not, and how much of it is "
+                         "done; runs nothing (the other options are not read)")
     ev.add_argument("--step-timeout", type=float, default=DEFAULT_STEP_TIMEOUT_S, metavar="S",
                     help="seconds one reset()/act() may take before the episode fails (default %(default)g)")
     ev.add_argument("--seeds", choices=SEED_MODES, default="public",
@@ -79,6 +82,8 @@ def cmd_eval(args) -> int:
     from insertbench.harness.pool import HarnessError
     from insertbench.harness.runner import evaluate
 
+    if args.status:
+        return _print_status(args.out)
     if not isinstance(args.policy_kwargs, dict):
         raise SystemExit("--policy-kwargs must be a JSON object")
     try:
@@ -99,6 +104,34 @@ def cmd_eval(args) -> int:
     print(format_table(doc))
     if args.out:
         print(f"results: {args.out}")
+    return 0
+
+
+def _print_status(out: str | None) -> int:
+    """``eval --status``: the table of the run of ``out`` from its episode log (read only:
+    the run may be going on) or, once it is complete, from the results file."""
+    from pathlib import Path
+
+    from insertbench.harness import results
+    from insertbench.harness.summary import summarise
+
+    if out is None:
+        raise SystemExit("insertbench eval: --status needs --out, the results file of the run")
+    out, log = Path(out), results.log_path(Path(out))
+    if log.exists():
+        header, done = results.read_log(log, repair=False)
+        finished = {(e["env_id"], e["split"], e["index"]): e for e in reversed(done)}  # a resume keeps the first
+        settings = header["settings"]
+        total = len(settings["tasks"]) * len(settings["splits"]) * settings["episodes"]
+        print(f"{out}: {len(finished)} of {total} episodes finished, not complete (started at commit "
+              f"{header['git']['commit'][:12]}; continue it with --resume)")
+        doc = dict(header, summary=summarise(list(finished.values()), settings["tasks"], settings["splits"]))
+    elif out.exists():
+        doc = results.load(out)
+        print(f"{out}: complete, {len(doc['episodes'])} episodes (commit {doc['git']['commit'][:12]})")
+    else:
+        raise SystemExit(f"insertbench eval: no run at {out} (neither it nor {log.name} exists)")
+    print(format_table(doc))
     return 0
 
 

@@ -260,13 +260,14 @@ class EpisodeLog:
         self._f.close()
 
 
-def read_log(path: Path) -> tuple[dict, list[dict]]:
-    """(header, episodes) of a log. A last line cut short by a kill is dropped and cut off
-    the file, so appending continues on a clean line."""
+def read_log(path: Path, repair: bool = True) -> tuple[dict, list[dict]]:
+    """(header, episodes) of a log. A last line cut short by a kill is dropped and (with
+    ``repair``) cut off the file, so appending continues on a clean line; without it the
+    file is only read (a run may be writing that line)."""
     path = Path(path)
     data = path.read_bytes()
     end = data.rfind(b"\n") + 1
-    if end < len(data):
+    if repair and end < len(data):
         with open(path, "r+b") as f:
             f.truncate(end)
             f.flush()

@@ -42,7 +42,9 @@ def test_the_log_drops_a_line_cut_by_a_kill_and_continues_cleanly(tmp_path):
     log.append({"index": 0})
     log.close()
     with open(path, "a") as f:
-        f.write('{"index": 1, "succ')  # killed mid-write
+        f.write('{"index": 1, "succ')  # killed mid-write, or a line a running run is writing
+    size = path.stat().st_size
+    assert results.read_log(path, repair=False)[1] == [{"index": 0}] and path.stat().st_size == size
     header, episodes = results.read_log(path)
     assert header["x"] == 1 and episodes == [{"index": 0}]
     log = results.EpisodeLog(path, None)

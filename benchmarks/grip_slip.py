@@ -2,10 +2,10 @@
 in the grip, and the axial forces on it from the fixture and from the pads, with the pads'
 contact count and normal force (prints numbers; no pass/fail).
 
-The push is ``insertbench.checks.contract.push``'s (10 N at the part's centre of mass,
-ramped over 0.5 s; the command follows the hand down at no more than 10 mm/s; the push
-checks' hand, ``contract.PUSH_COMPLIANCE``, or ``--compliance`` a mode), run here control step by control step so
-that the contacts can be read between steps. The grip holds 40 N of normal force at
+The push is check 14's, through ``insertbench.checks.contract.push`` (10 N at the part's
+centre of mass, ramped over 0.5 s; the command follows the hand down at no more than
+10 mm/s; the push checks' hand, ``contract.PUSH_COMPLIANCE``, or ``--compliance`` a mode),
+its contacts read after each control step (``on_step``). The grip holds 40 N of normal force at
 friction 1, so a push of 10 N should not slide it: a slip that grows while the pads'
 axial force stays under that capacity is the friction creeping, not the grip overloaded.
 
@@ -34,7 +34,7 @@ from insertbench.sim.compliance import MODES
 from insertbench.sim.physics import STEPS_PER_TIMECONST, default_max_timestep_s
 from insertbench.tasks import make_spec, registered_ids, resolve_tasks
 
-PUSH_N, RAMP_S, FOLLOW_M_S = 10.0, 0.5, 0.01  # contract.push's defaults for check 14
+PUSH_N = 10.0  # check 14's push (tests/checks/test_contract.py)
 
 
 def make_env(env_id: str, timeconst_s: float | None, compliance):
@@ -62,33 +62,22 @@ def trace(env_id: str, timeconst_s: float | None, compliance, duration_s: float,
           f"timestep {m.opt.timestep * 1e3:.5f} ms")
     print(f"{'t s':>5s} {'depth mm':>8s} {'slip um':>8s} {'Fz fixture N':>12s} {'Fz pads N':>9s} "
           f"{'pad contacts':>12s} {'pad normal N':>12s}")
-    spec = env.task_spec
-    env.place(contract.nominal_target_pose(env), contract.aligned(spec.chamfer_mm * 0.5e-3),
-              se3.inverse(env.T_source_ee_nominal))
-    _, info = env.observe()
-    held = env.commanded_ee_pose()
-    R_b_t = info["T_base_target"][:3, :3]
-    z_t = R_b_t[:, 2]
     dt = env.physics.control_dt_s
-    ramp_steps, report_steps = max(1, round(RAMP_S / dt)), max(1, round(every_s / dt))
-    height = 0.0
-    env.terminate_on_success = False  # push on past a success, as check 14 does
-    for k in range(round(duration_s / dt)):
-        d.xfrc_applied[ids.source_body, :3] = R_b_t @ np.array([0.0, 0.0, -PUSH_N]) * min(1.0, (k + 1) / ramp_steps)
-        command = held.copy()
-        current = np.dot(info["T_base_ee"][:3, 3] - held[:3, 3], z_t)
-        height = max(current, height - FOLLOW_M_S * dt)
-        command[:3, 3] += z_t * height
-        _, _, terminated, _, info = env.step(se3.pose_to_pose9(command))
-        if (k + 1) % report_steps == 0 or terminated:
-            fz_fixture, fz_pads, n_pad, normal_pads = _part_forces(m, d, part, fixture, pads, z_t)
-            depth = -(se3.inverse(info["T_base_target"]) @ info["T_base_source"])[2, 3]
-            print(f"{(k + 1) * dt:5.2f} {depth * 1e3:8.3f} {info['grasp_offset_mm'] * 1e3:8.1f} {fz_fixture:12.2f} "
-                  f"{fz_pads:9.2f} {n_pad:12d} {normal_pads:12.1f}", flush=True)
-        if terminated and not info["is_success"]:
-            print(f"ended: {info['failure_class']}")
-            break
-    d.xfrc_applied[ids.source_body] = 0.0
+    report_steps = max(1, round(every_s / dt))
+
+    def report(k: int, info: dict) -> None:
+        if (k + 1) % report_steps:
+            return
+        z_t = info["T_base_target"][:3, 2]  # the push's axis
+        fz_fixture, fz_pads, n_pad, normal_pads = _part_forces(m, d, part, fixture, pads, z_t)
+        depth = -(se3.inverse(info["T_base_target"]) @ info["T_base_source"])[2, 3]
+        print(f"{(k + 1) * dt:5.2f} {depth * 1e3:8.3f} {info['grasp_offset_mm'] * 1e3:8.1f} {fz_fixture:12.2f} "
+              f"{fz_pads:9.2f} {n_pad:12d} {normal_pads:12.1f}", flush=True)
+
+    result = contract.push(env, contract.aligned(env.task_spec.chamfer_mm * 0.5e-3), (0.0, 0.0, -PUSH_N),
+                           duration_s, on_step=report)
+    if result.terminated:
+        print(f"ended: {result.failure_class}")
     env.close()
 
 

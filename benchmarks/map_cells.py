@@ -93,10 +93,14 @@ def episode_log_path(out: Path) -> Path:
 
 
 def read_episodes(path: Path) -> dict[str, list[dict]]:
-    """The episode log's episodes by cell key, each cell's kept only while its indices run
-    0, 1, 2, ... (a torn last line is dropped: that episode runs again)."""
+    """The episode log's episodes by cell key (a torn last line is dropped: that episode runs again)."""
+    return _episodes_by_cell(_json_lines(path))
+
+
+def _episodes_by_cell(rows: list[dict]) -> dict[str, list[dict]]:
+    """Episode-log rows by cell key, each cell's kept only while its indices run 0, 1, 2, ..."""
     cells: dict[str, list[dict]] = {}
-    for row in _json_lines(path):
+    for row in rows:
         episodes = cells.setdefault(row["key"], [])
         if row["episode"]["index"] == len(episodes):
             episodes.append(row["episode"])
@@ -118,12 +122,13 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
     done = read_finished(out) if resume and out is not None else {}
     todo = [c for c in cells if c.key() not in done]
     if resume and out is not None:
-        started = read_episodes(log)
+        rows = _json_lines(log)
+        started = _episodes_by_cell(rows)
         partial = sum(min(len(started.get(c.key(), [])), c.episodes) for c in todo)
         print(f"resuming {out}: {len(cells) - len(todo)} of {len(cells)} cells finished, "
               f"{partial} episodes of the others", file=sys.stderr)
         commit = git_state()["commit"]
-        other = sorted({r.get("commit") for r in [*done.values(), *_json_lines(log)]} - {commit}, key=str)
+        other = sorted({r.get("commit") for r in [*done.values(), *rows]} - {commit}, key=str)
         if other:  # the code changed between the parts of the run: the map mixes commits
             print(f"warning: {out} has work from commits {other}, this run is at {commit}", file=sys.stderr)
     if log is not None:

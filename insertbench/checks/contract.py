@@ -12,6 +12,7 @@ the asset checks and benchmark scripts measure the same way:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import mujoco
@@ -147,7 +148,8 @@ class PushResult:
 
 def push(env: InsertionEnv, T_target_source: np.ndarray, force_target_frame, duration_s: float,
          servo: str = "follow", ramp_s: float = 0.5, result: PushResult | None = None,
-         start: bool = True, at_point_source=None, follow_speed_m_s: float = 0.01) -> PushResult:
+         start: bool = True, at_point_source=None, follow_speed_m_s: float = 0.01,
+         on_step: Callable[[int, dict], None] | None = None) -> PushResult:
     """Hold the part at ``T_target_source`` (if ``start``), then push its centre of mass with
     ``force_target_frame`` (N, target axes) for ``duration_s`` of simulated time.
 
@@ -159,7 +161,8 @@ def push(env: InsertionEnv, T_target_source: np.ndarray, force_target_frame, dur
     and a fast one bangs the part against the bore walls). A part that is held up feels
     the push alone. ``servo="frozen"``: the arm keeps the command that held the part
     at ``T_target_source``. The force is ramped in over ``ramp_s`` (a step load is an
-    impact, not a push).
+    impact, not a push). ``on_step(k, info)``, if given, is called after control step k,
+    with the contacts of that step still in ``env.data`` (a probe reads them there).
     """
     if servo not in ("follow", "frozen"):
         raise ValueError(f"servo must be 'follow' or 'frozen', got {servo!r}")
@@ -201,6 +204,8 @@ def push(env: InsertionEnv, T_target_source: np.ndarray, force_target_frame, dur
             T_t_s = se3.inverse(info["T_base_target"]) @ info["T_base_source"]
             result.T_target_source.append(T_t_s)
             result.bore_penetration_m.append(env.monitor.last_bore_penetration_m)
+            if on_step is not None:
+                on_step(k, info)
             # Keep pushing after a success (a seated part is what some checks want);
             # stop only when the episode ended for a physical reason.
             if terminated and not info["is_success"]:

@@ -120,12 +120,12 @@ def _print_status(out: str | None) -> int:
     out, log = Path(out), results.log_path(Path(out))
     if log.exists():
         header, done = results.read_log(log, repair=False)
-        finished = {(e["env_id"], e["split"], e["index"]): e for e in reversed(done)}  # a resume keeps the first
+        finished = results.first_records(done)
         settings = header["settings"]
         total = len(settings["tasks"]) * len(settings["splits"]) * settings["episodes"]
         print(f"{out}: {len(finished)} of {total} episodes finished, not complete (started at commit "
               f"{header['git']['commit'][:12]}; continue it with --resume)")
-        doc = dict(header, summary=summarise(list(finished.values()), settings["tasks"], settings["splits"]))
+        doc = dict(header, summary=summarise(finished, settings["tasks"], settings["splits"]))
     elif out.exists():
         doc = results.load(out)
         print(f"{out}: complete, {len(doc['episodes'])} episodes (commit {doc['git']['commit'][:12]})")

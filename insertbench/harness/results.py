@@ -282,6 +282,15 @@ def read_log(path: Path, repair: bool = True) -> tuple[dict, list[dict]]:
     return header, [json.loads(line) for line in lines[1:]]
 
 
+def first_records(episodes: list[dict]) -> list[dict]:
+    """Each episode's first record in a log, in log order (a resumed run keeps the first;
+    a later one of the same task, split and index is a rerun the resume did not need)."""
+    first: dict[tuple, dict] = {}
+    for e in episodes:
+        first.setdefault((e["env_id"], e["split"], e["index"]), e)
+    return list(first.values())
+
+
 def write_json_atomic(path: Path, doc: dict) -> None:
     """Write ``doc`` to ``path`` through a temporary file and ``os.replace``: a reader sees
     the old file or the complete new one, never half of it."""

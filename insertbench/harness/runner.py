@@ -234,7 +234,4 @@ def _previous_run(out: Path | None, config: EvalConfig, expected: dict):
                            f"at commit {header['git']['commit']}; the code has changed since")
     if not log.exists():
         return None, [], header
-    seen = {}
-    for e in done:
-        seen.setdefault((e["env_id"], e["split"], e["index"]), e)
-    return header, list(seen.values()), None
+    return header, results.first_records(done), None

@@ -1,6 +1,6 @@
 """The RISE-like baseline's training recipe for ``insertbench reproduce`` (entry point
 ``rise`` in ``insertbench.recipes``): ``insertbench train rise`` per task with PoseDP's
-schedule (3000 steps ``full``, 800 ``quick``; ``cpu`` size, seed 0, one torch thread), on 50
+schedule (3000 steps ``full``, 800 ``quick``; ``cpu`` size, the run's training seed, one torch thread), on 50
 demonstrations per task recorded with ``--obs pose+pointcloud`` (the front camera's cloud;
 the paper's 50 for its image and point-cloud baselines, in both profiles). Torch-free."""
 

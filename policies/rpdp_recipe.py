@@ -4,7 +4,8 @@ RGBD encoder pretrained in simulation (``insertbench pretrain rgbd-encoder``, do
 "Pretraining"): one pre-stage, run once per reproduction and shared by the two, 2000 steps
 (``full``, the command's default) or 500 (``quick``, a quarter as PoseDP's training) on
 USB-C and MetalPart 0.08 mm (the command's default tasks). Then per task PoseDP's schedule
-(3000 or 800 steps, ``cpu`` size, seed 0, one torch thread) of ``insertbench train
+(3000 or 800 steps, ``cpu`` size, the run's training seed, one torch thread; the pre-stage
+at seed 0 for every training seed) of ``insertbench train
 rpdp|rpdp-cat`` from that encoder, on ``pose+rgbd`` demonstrations: the 96 px crops of the
 ``cpu`` size (``insertbench demos``' default) with each demonstration's seated last frame as
 its goal crop; the profile's 10 per task, as the paper's pose methods. Torch-free."""
@@ -24,7 +25,7 @@ RGBD_ENCODER = PreStage(
 RECIPE = Recipe(
     method="rpdp",
     train=("train", "rpdp", "--dataset", "{dataset}", "--steps", "{steps}", "--out", "{out}", "--size", "cpu",
-           "--seed", "0", "--threads", "1", "--pretrained", "{pretrained}", "--resume", "--quiet"),
+           "--seed", "{seed}", "--threads", "1", "--pretrained", "{pretrained}", "--resume", "--quiet"),
     steps={"full": 3000, "quick": 800},
     dataset=DatasetSpec(obs_mode="pose+rgbd"),
     pretrain=RGBD_ENCODER,

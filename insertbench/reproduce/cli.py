@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 
 from insertbench.harness.runner import default_workers
@@ -33,10 +34,20 @@ def add_parsers(sub) -> None:
                    help="training (and pre-stage) steps for every method instead of the recipes'")
     r.add_argument("--episodes", type=int, default=None, help="episodes per task and split instead of the profile's")
     r.add_argument("--max-steps", type=int, default=None, help="cut every episode (smoke runs only)")
+    r.add_argument("--seeds", type=_seeds, default=None,
+                   help="comma-separated training seeds: each method trained and evaluated once per seed, the "
+                        "seeds' episodes pooled per cell (default: 0)")
     r.add_argument("--list", action="store_true", help="list the registered recipes and profiles, and exit")
     add_backend_arguments(r)
     r.add_argument("--quiet", action="store_true", help="no progress display")
     r.set_defaults(func=cmd_reproduce)
+
+
+def _seeds(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(s) for s in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated whole numbers, e.g. 0,1,2; got {text!r}") from None
 
 
 def cmd_reproduce(args) -> int:
@@ -61,11 +72,12 @@ def cmd_reproduce(args) -> int:
     try:
         profile = PROFILES[args.profile]
         changes = {k: v for k, v in (("demos", args.demos), ("steps", args.steps), ("episodes", args.episodes),
-                                     ("max_steps", args.max_steps)) if v is not None}
+                                     ("max_steps", args.max_steps), ("seeds", args.seeds)) if v is not None}
         if args.tasks is not None:
             changes["tasks"] = tuple(resolve_tasks(args.tasks))
         if changes:
-            note = f"the {profile.name} profile with {', '.join(f'{k} {v}' for k, v in sorted(changes.items()))}"
+            text = {k: ",".join(map(str, v)) if isinstance(v, tuple) else v for k, v in changes.items()}
+            note = f"the {profile.name} profile with {', '.join(f'{k} {v}' for k, v in sorted(text.items()))}"
             if args.demos is not None:
                 changes["recipe_demos"] = False  # --demos: every method's count
             profile = dataclasses.replace(profile, custom=True, note=note, **changes)

@@ -6,6 +6,8 @@ one folder, every stage resumable after a kill and none redone once finished.
     DIR/pretrained/             the output of each pre-stage (<name>.safetensors; Recipe.pretrain)
     DIR/checkpoints/<method>/   one checkpoint per task (<Task>.safetensors)
     DIR/results/<method>.json   one results file per method (insertbench eval's)
+    (with several training seeds: DIR/checkpoints/<method>/seed<k>/ and
+    DIR/results/<method>-seed<k>.json, one per seed, pooled per cell in the tables)
     DIR/tables.md               Tables I-IV, "ours [Wilson 95 %] / paper" (insertbench.reproduce.tables)
     DIR/README.md, DIR/success_vs_clearance.png   the unranked leaderboard view of results/
     DIR/timings.json            wall seconds of every unit of work
@@ -100,6 +102,10 @@ def reproduce(config: ReproduceConfig, recipes: dict[str, Recipe] | None = None)
     if config.profile.steps is None:  # every recipe and pre-stage has this profile's steps
         for owner in (*recipes.values(), *pre_stages(recipes).values()):
             owner.steps_for(config.profile.name)
+    fixed = [m for m, r in recipes.items() if not r.takes_seed]
+    if len(config.profile.seeds) > 1 and fixed:
+        raise ValueError(f"recipe {', '.join(fixed)}: its training command fixes its own seed (no {{seed}}), "
+                         f"so it cannot train the seeds {', '.join(map(str, config.profile.seeds))}")
     out = Path(config.out)
     manifest = manifest_for(config, recipes)
     run = _Run(config, recipes, out)
@@ -150,9 +156,11 @@ class _Run:
         if self.pre_stages:
             self.progress.plan("pretrain", len(self.pre_stages), sum(map(self._steps, self.pre_stages.values())),
                                config.workers)
-        self.progress.plan("train", n_rec * len(p.tasks), sum(self._steps(r) for r in recipes.values()) * len(p.tasks),
+        n_seeds = len(p.seeds)
+        self.progress.plan("train", n_rec * len(p.tasks) * n_seeds,
+                           sum(self._steps(r) for r in recipes.values()) * len(p.tasks) * n_seeds, config.workers)
+        self.progress.plan("eval", n_rec * n_seeds, n_rec * n_seeds * len(p.tasks) * len(p.splits) * p.episodes,
                            config.workers)
-        self.progress.plan("eval", n_rec, n_rec * len(p.tasks) * len(p.splits) * p.episodes, config.workers)
         self.progress.plan("tables", 1, 0, 1)
 
     # ------------------------------------------------------------------ stages
@@ -190,42 +198,44 @@ class _Run:
     def train(self, backend: Backend) -> None:
         commands = []
         for recipe in self.recipes.values():
-            for task in self.profile.tasks:
-                out, steps = self.checkpoint_path(recipe, task), self._steps(recipe)
-                label = f"{recipe.method} {task_name(task)} ({steps} steps)"
-                if out.exists():
-                    self.progress.skip("train", label, steps)
-                    continue
-                out.parent.mkdir(parents=True, exist_ok=True)
-                commands.append((Command(label, ("-m", "insertbench", *self._train_argv(recipe, task)), env=self.env),
-                                 steps))
+            for seed in self.profile.seeds:
+                for task in self.profile.tasks:
+                    out, steps = self.checkpoint_path(recipe, task, seed), self._steps(recipe)
+                    label = f"{self._unit(recipe.method, seed)} {task_name(task)} ({steps} steps)"
+                    if out.exists():
+                        self.progress.skip("train", label, steps)
+                        continue
+                    out.parent.mkdir(parents=True, exist_ok=True)
+                    argv = ("-m", "insertbench", *self._train_argv(recipe, task, seed))
+                    commands.append((Command(label, argv, env=self.env), steps))
         self._run_commands(backend, "train", commands)
 
     def evaluate(self, backend: Backend) -> None:
         p = self.profile
-        self.progress.start("eval", ", ".join(self.recipes))
-        for recipe in self.recipes.values():
-            out = self.results_path(recipe.method)
-            units = len(p.tasks) * len(p.splits) * p.episodes
+        units = [(recipe, seed, self._unit(recipe.method, seed)) for recipe in self.recipes.values()
+                 for seed in p.seeds]
+        self.progress.start("eval", ", ".join(label for _, _, label in units))
+        for recipe, seed, label in units:
+            out, n = self.results_path(recipe.method, seed), len(p.tasks) * len(p.splits) * p.episodes
             if out.exists() and not results_io.log_path(out).exists():
-                self.progress.skip("eval", recipe.method, units)
+                self.progress.skip("eval", label, n)
                 continue
-            config = EvalConfig(policy=recipe.method, checkpoint=str(self.checkpoint_dir(recipe)),
+            config = EvalConfig(policy=recipe.method, checkpoint=str(self.checkpoint_dir(recipe, seed)),
                                 policy_kwargs=dict(recipe.policy_kwargs), tasks=p.tasks, splits=p.splits,
                                 episodes=p.episodes, workers=self.config.workers, max_steps=p.max_steps,
                                 out=str(out), resume=True, progress=self.config.progress,
                                 backend=self.config.backend, address=self.config.address)
             with _environ(self.env), _Timer() as t:
                 evaluate(config, backend=backend)
-            self._record_timing("eval", recipe.method, t.seconds)
-            self.progress.done("eval", recipe.method, units, t.seconds)
+            self._record_timing("eval", label, t.seconds)
+            self.progress.done("eval", label, n, t.seconds)
         self.progress.finish("eval")
 
     def tables(self, manifest: dict) -> Path:
         from insertbench.harness import leaderboard
 
         self.progress.start("tables")
-        docs = {m: results_io.load(self.results_path(m)) for m in self.recipes}
+        docs = {m: [results_io.load(self.results_path(m, s)) for s in self.profile.seeds] for m in self.recipes}
         path = self.out / TABLES_MD
         path.write_text(render_tables(docs, manifest))
         leaderboard.build(self.out / "results", self.out, required_episodes=self.profile.episodes, ranked=False)
@@ -241,33 +251,40 @@ class _Run:
 
         parser = command_parser()
         argvs = [(f"pre-stage {pre.name}", self._pre_argv(pre)) for pre in self.pre_stages.values()]
-        argvs += [(f"recipe {r.method}", self._train_argv(r, self.profile.tasks[0])) for r in self.recipes.values()]
+        argvs += [(f"recipe {r.method}", self._train_argv(r, self.profile.tasks[0], self.profile.seeds[0]))
+                  for r in self.recipes.values()]
         for owner, argv in argvs:
             try:
                 parser.parse_args(argv)
             except SystemExit:  # argparse said why on stderr
                 raise ReproduceError(f"{owner}: its command does not parse: insertbench {' '.join(argv)}") from None
 
-    def checkpoint_dir(self, recipe: Recipe) -> Path:
-        return self.out / "checkpoints" / recipe.method
+    def _unit(self, method: str, seed: int) -> str:
+        """The name of one method's training seed: ``method``, or ``method-seed<k>`` in a run
+        of several seeds (its results file's stem and its progress label)."""
+        return method if len(self.profile.seeds) == 1 else f"{method}-seed{seed}"
 
-    def results_path(self, method: str) -> Path:
-        return self.out / "results" / f"{method}.json"
+    def checkpoint_dir(self, recipe: Recipe, seed: int) -> Path:
+        folder = self.out / "checkpoints" / recipe.method
+        return folder if len(self.profile.seeds) == 1 else folder / f"seed{seed}"
+
+    def results_path(self, method: str, seed: int) -> Path:
+        return self.out / "results" / f"{self._unit(method, seed)}.json"
 
     def pretrained_path(self, pre: PreStage) -> Path:
         return self.out / "pretrained" / f"{pre.name}{pre.output_suffix}"
 
-    def checkpoint_path(self, recipe: Recipe, task: str) -> Path:
-        return self.checkpoint_dir(recipe) / f"{task_name(task)}{recipe.checkpoint_suffix}"
+    def checkpoint_path(self, recipe: Recipe, task: str, seed: int) -> Path:
+        return self.checkpoint_dir(recipe, seed) / f"{task_name(task)}{recipe.checkpoint_suffix}"
 
-    def _train_argv(self, recipe: Recipe, task: str) -> tuple[str, ...]:
+    def _train_argv(self, recipe: Recipe, task: str, seed: int) -> tuple[str, ...]:
         from insertbench.demos.dataset import dataset_id
 
         ds = None if recipe.dataset is None else dataset_id(task, recipe.dataset.obs_mode,
                                                             n=self.profile.demos_for(recipe.dataset))
         pretrained = None if recipe.pretrain is None else str(self.pretrained_path(recipe.pretrain))
         return recipe.train_argv(task=task, dataset=ds, steps=self._steps(recipe),
-                                 out=str(self.checkpoint_path(recipe, task)), pretrained=pretrained)
+                                 out=str(self.checkpoint_path(recipe, task, seed)), pretrained=pretrained, seed=seed)
 
     def _pre_argv(self, pre: PreStage) -> tuple[str, ...]:
         return pre.argv(steps=self._steps(pre), out=str(self.pretrained_path(pre)))

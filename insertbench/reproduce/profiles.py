@@ -13,8 +13,12 @@
   and SPOT-style (docs/reproduce.md, "Cost"); the others run through ``--methods``. Its
   tables say so.
 
+Both train each method once per task, with training seed 0. ``seeds`` trains and evaluates
+it once per training seed instead (``--seeds 0,1,2``: three checkpoints per task, three
+results files, pooled per cell in the tables and the leaderboard's row).
+
 A profile can be changed field by field (``dataclasses.replace``; the command's
-``--tasks``, ``--demos``, ``--steps``, ``--episodes``, ``--max-steps``); the run's
+``--tasks``, ``--demos``, ``--steps``, ``--episodes``, ``--max-steps``, ``--seeds``); the run's
 ``reproduce.json`` records the profile it ran, and a changed one is marked custom.
 """
 
@@ -35,6 +39,7 @@ class Profile:
     steps: int | None = None  # training (and pre-stage) steps for every method; None: each recipe's for ``name``
     max_steps: int | None = None  # cut every episode (smoke runs; the leaderboard rejects such files)
     methods: tuple[str, ...] = ()  # the methods run without --methods; (): every registered recipe
+    seeds: tuple[int, ...] = (0,)  # training seeds: each method trained and evaluated once per seed
     recipe_demos: bool = True  # a recipe's own count applies; False (--demos): ``demos`` for every method
     custom: bool = False  # changed from the named profile
     note: str = ""
@@ -50,6 +55,9 @@ class Profile:
             raise ValueError(f"profile {self.name}: splits must be a subset of {SPLITS}")
         if self.steps is not None and self.steps < 1 or self.max_steps is not None and self.max_steps < 1:
             raise ValueError(f"profile {self.name}: steps and max_steps must be >= 1 or None")
+        if (not self.seeds or len(set(self.seeds)) != len(self.seeds)
+                or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in self.seeds)):
+            raise ValueError(f"profile {self.name}: seeds must be distinct whole numbers >= 0, got {self.seeds}")
 
     def demos_for(self, dataset) -> int:
         """Demonstrations per task of a recipe's ``DatasetSpec``."""

@@ -22,9 +22,10 @@ from insertbench.env import OBS_MODES
 from insertbench.harness.paper import TABLES, paper_rows
 
 RECIPE_GROUP = "insertbench.recipes"
-# The placeholders a training command may use (Recipe.train_argv); a pre-stage's command
-# takes {steps} and {out} (PreStage.argv).
-PLACEHOLDERS = ("{dataset}", "{task}", "{steps}", "{out}", "{pretrained}")
+# The placeholders a training command may use (Recipe.train_argv; {seed}: the training seed,
+# which a run of several seeds needs); a pre-stage's command takes {steps} and {out}
+# (PreStage.argv).
+PLACEHOLDERS = ("{dataset}", "{task}", "{steps}", "{out}", "{pretrained}", "{seed}")
 
 
 def steps_for(owner: str, steps: dict, profile: str) -> int:
@@ -115,14 +116,19 @@ class Recipe:
     def steps_for(self, profile: str) -> int:
         return steps_for(f"recipe {self.method}", self.steps, profile)
 
+    @property
+    def takes_seed(self) -> bool:
+        """Whether the training seed is a placeholder (else the command fixes its own)."""
+        return "{seed}" in self.train
+
     def train_argv(self, *, task: str, dataset: str | None, steps: int, out: str,
-                   pretrained: str | None = None) -> tuple[str, ...]:
+                   pretrained: str | None = None, seed: int = 0) -> tuple[str, ...]:
         """The training command of one task, placeholders filled (``pretrained``: the output
-        of the recipe's pre-stage)."""
+        of the recipe's pre-stage; ``seed``: the training seed)."""
         if self.pretrain is not None and not pretrained:
             raise ValueError(f"recipe {self.method}: its training reads its pre-stage's output: pass pretrained")
         values = {"{task}": task, "{dataset}": dataset or "", "{steps}": str(steps), "{out}": out,
-                  "{pretrained}": pretrained or ""}
+                  "{pretrained}": pretrained or "", "{seed}": str(seed)}
         return tuple(values.get(arg, arg) for arg in self.train)
 
     def to_dict(self) -> dict:

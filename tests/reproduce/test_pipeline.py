@@ -1,5 +1,5 @@
-"""A tiny reproduction end to end (1 task, 2 demos, 10 training steps, 2 episodes per cell,
-episodes cut at 30 steps): tables.md with the paper's numbers beside ours, the unranked
+"""A tiny reproduction end to end (1 task, 2 demos, 2 training seeds of 10 steps, 2 episodes
+per cell and seed, episodes cut at 30 steps): tables.md with the paper's numbers beside ours, the unranked
 leaderboard view, nothing redone on a second --resume, and a run killed between stages
 resumes to the same tables. Then the stages' plumbing with commands recorded, not run: each
 method's demonstration count, datasets shared, a pre-stage run once for the recipes that
@@ -20,6 +20,7 @@ from insertbench.demos.dataset import dataset_id
 from insertbench.harness import results
 from insertbench.harness.backends import Backend, CommandResult
 from insertbench.harness.episode import TIMING_FIELDS
+from insertbench.harness.summary import wilson_interval
 from insertbench.reproduce import pipeline
 from insertbench.reproduce.pipeline import ReproduceConfig, ReproduceError, _Run
 from insertbench.reproduce.profiles import PROFILES
@@ -30,7 +31,8 @@ pytest.importorskip("minari")
 
 TASK = "MetalPart-0.28mm-v1"  # the fastest task to simulate
 ARGS = ["reproduce", "--methods", "posedp", "--tasks", TASK, "--demos", "2", "--steps", "10", "--episodes", "2",
-        "--max-steps", "30", "--workers", "2"]
+        "--max-steps", "30", "--seeds", "0,1", "--workers", "2"]
+CHECKPOINT = Path("checkpoints", "posedp", "seed1", "MetalPart-0.28mm.safetensors")
 
 
 @pytest.fixture(scope="module")
@@ -42,10 +44,14 @@ def tiny_run(tmp_path_factory):
 
 def test_a_tiny_reproduction_writes_the_tables_beside_the_papers(tiny_run, capsys):
     tables = (tiny_run / "tables.md").read_text()
-    doc = results.load(tiny_run / "results" / "posedp.json")
-    assert len(doc["episodes"]) == 4 and doc["settings"]["episodes"] == 2 and doc["settings"]["max_steps"] == 30
-    (row,) = [r for r in doc["summary"] if r["env_id"] == f"InsertBench/{TASK}" and r["split"] == "id"]
-    ours = f"{100 * row['success_rate']:.0f} [{100 * row['ci95'][0]:.0f}, {100 * row['ci95'][1]:.0f}]"
+    docs = [results.load(tiny_run / "results" / f"posedp-seed{k}.json") for k in (0, 1)]
+    assert [d["policy"]["training"]["seed"] for d in docs] == [0, 1]
+    for doc in docs:
+        assert len(doc["episodes"]) == 4 and doc["settings"]["episodes"] == 2 and doc["settings"]["max_steps"] == 30
+    # The seeds' episodes pooled: 4 per cell.
+    k = sum(r["successes"] for d in docs for r in d["summary"] if r["split"] == "id")
+    lo, hi = wilson_interval(k, 4)
+    ours = f"{100 * k / 4:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]"
     # Table I, PoseDP: task 2 measured here beside the paper's 100; task 1 not run beside its 100.
     assert f"| PoseDP (`posedp`) | — / 100 | {ours} / 100 | — / 90 | — / 100 | — / 70 | — / 30 |" in tables
     assert "| SPOT (not run) | — / 100 | — / 70 |" in tables  # a paper row no method of this run claims
@@ -57,11 +63,10 @@ def test_a_tiny_reproduction_writes_the_tables_beside_the_papers(tiny_run, capsy
     assert set(timings) == {"demos", "train", "eval"}
 
     # A finished run resumed: every unit is kept, nothing is redone.
-    stamps = {p: p.stat().st_mtime_ns for p in (tiny_run / "results" / "posedp.json",
-                                                tiny_run / "checkpoints" / "posedp" / "MetalPart-0.28mm.safetensors")}
+    stamps = {p: p.stat().st_mtime_ns for p in (tiny_run / "results" / "posedp-seed1.json", tiny_run / CHECKPOINT)}
     assert main(ARGS + ["--out", str(tiny_run), "--resume"]) == 0
     err = capsys.readouterr().err
-    assert err.count("already done: kept") == 3  # the dataset, the checkpoint, the results
+    assert err.count("already done: kept") == 5  # the dataset, two checkpoints, two results files
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
     with pytest.raises(SystemExit, match="holds a reproduction: continue it with --resume"):
         main(ARGS + ["--out", str(tiny_run), "--quiet"])
@@ -82,19 +87,19 @@ def test_a_reproduction_killed_between_stages_resumes_to_the_same_tables(tiny_ru
                             stdout=subprocess.DEVNULL, text=True, start_new_session=True)
     try:
         for line in proc.stderr:
-            if line.startswith("[2/4 train 1/1] finished"):
+            if line.startswith("[2/4 train 2/2] finished"):
                 os.killpg(proc.pid, signal.SIGKILL)  # between training and evaluation
                 break
     finally:
         proc.wait()
     assert proc.returncode == -signal.SIGKILL
-    checkpoint = out / "checkpoints" / "posedp" / "MetalPart-0.28mm.safetensors"
+    checkpoint = out / CHECKPOINT
     trained = checkpoint.stat().st_mtime_ns
     assert not (out / "tables.md").exists()
     assert main(ARGS + ["--out", str(out), "--resume", "--quiet"]) == 0
     assert checkpoint.stat().st_mtime_ns == trained  # not retrained
     assert (out / "tables.md").read_text() == (tiny_run / "tables.md").read_text()
-    episodes = [results.load(run / "results" / "posedp.json")["episodes"] for run in (out, tiny_run)]
+    episodes = [results.load(run / "results" / "posedp-seed1.json")["episodes"] for run in (out, tiny_run)]
     untimed = [[{k: v for k, v in e.items() if k not in TIMING_FIELDS} for e in eps] for eps in episodes]
     assert untimed[0] == untimed[1]  # every episode bit for bit, as an uninterrupted run's
 
@@ -211,3 +216,34 @@ def test_the_quick_profile_runs_posedp_and_spot_unless_told_otherwise(tmp_path, 
         manifest = json.loads((out / "reproduce.json").read_text())
         assert manifest["methods"] == methods
         assert {m: manifest["demos"][m] for m in methods} == {m: 50 if m in ("act", "rise") else 10 for m in methods}
+
+
+def test_several_training_seeds_train_and_evaluate_each_method_once_per_seed(tmp_path, monkeypatch):
+    seeded = dataclasses.replace(FAKE_RECIPES["act"], train=(*FAKE_RECIPES["act"].train, "--seed", "{seed}"))
+    out, profile = tmp_path / "run", dataclasses.replace(PROFILE, seeds=(0, 2))
+    ran = _stages(out, profile, {"act": seeded})
+    trained = sorted((_arg(a, "--seed"), _arg(a, "--out")) for _, a in ran["train"])
+    assert trained == [(str(k), str(out / "checkpoints" / "act" / f"seed{k}" / f"{t}.safetensors"))
+                       for k in (0, 2) for t in ("Plug", "USBC")]
+    assert len(ran["demos"]) == 2  # the seeds share the demonstrations (one dataset per task)
+
+    evaluated = []
+    monkeypatch.setattr(pipeline, "evaluate", lambda config, backend: evaluated.append((config.checkpoint, config.out)))
+    _Run(ReproduceConfig(out=out, profile=profile, workers=1, progress=False), {"act": seeded}, out).evaluate(None)
+    assert evaluated == [(str(out / "checkpoints" / "act" / f"seed{k}"), str(out / "results" / f"act-seed{k}.json"))
+                         for k in (0, 2)]
+
+    # A recipe that fixes its own seed cannot train several.
+    with pytest.raises(ValueError, match=r"recipe act: its training command fixes its own seed \(no \{seed\}\), so it "
+                                         "cannot train the seeds 0, 2"):
+        pipeline.reproduce(ReproduceConfig(out=tmp_path / "fixed", profile=profile, methods=("act",), progress=False),
+                           {"act": FAKE_RECIPES["act"]})
+    assert not (tmp_path / "fixed").exists()
+
+
+def test_seeds_are_distinct_whole_numbers(tmp_path):
+    for bad in ((), (0, 0), (-1,), (True,), (1.5,)):
+        with pytest.raises(ValueError, match="seeds must be distinct whole numbers >= 0"):
+            dataclasses.replace(PROFILE, seeds=bad)
+    with pytest.raises(SystemExit):
+        main(["reproduce", "--seeds", "0,one", "--out", str(tmp_path / "x")])

@@ -90,10 +90,10 @@ def test_the_shipped_commands_parse_on_the_command_line():
         recipe = recipes[method]
         pre = None if recipe.pretrain is None else "run/pretrained/rgbd-encoder.safetensors"
         argv = recipe.train_argv(task="InsertBench/USBC-v1", dataset="insertbench/usbc/scripted-v1", steps=5,
-                                 out="run/checkpoints/USBC.safetensors", pretrained=pre)
+                                 out="run/checkpoints/USBC.safetensors", pretrained=pre, seed=2)
         args = parser.parse_args(argv)
         assert (args.policy, args.func.__name__, args.steps, args.out) == (method, func, 5, "run/checkpoints/USBC.safetensors")
-        assert args.dataset == "insertbench/usbc/scripted-v1" and args.resume and args.threads == 1 and args.seed == 0
+        assert args.dataset == "insertbench/usbc/scripted-v1" and args.resume and args.threads == 1 and args.seed == 2
         assert getattr(args, "pretrained", None) == pre and not getattr(args, "no_pretrain", False)
     encoder = recipes["rpdp"].pretrain
     assert recipes["rpdp-cat"].pretrain == encoder  # one pre-stage, shared

@@ -51,13 +51,16 @@ def test_eval_prints_a_table_and_writes_the_results(tmp_path, capsys):
     status = capsys.readouterr().out
     assert "complete, 1 episodes" in status and "1/1" in status
     header = {k: v for k, v in doc.items() if k not in ("episodes", "summary")}
-    header["settings"] = dict(header["settings"], episodes=3)
+    header["settings"] = dict(header["settings"], episodes=3, tasks=[episode["env_id"], "InsertBench/USBC-v1"])
     log = results.log_path(tmp_path / "running.json")
-    log.write_text(json.dumps(header) + "\n" + json.dumps(episode) + "\n" + '{"env_id": "InsertB')
+    log.write_text(json.dumps(header) + "\n" + json.dumps(dict(episode, wall_s=1800.0)) + "\n" + '{"env_id": "InsertB')
     size = log.stat().st_size
     assert main(["eval", "--status", "--out", str(tmp_path / "running.json")]) == 0
     status = capsys.readouterr().out
-    assert "1 of 3 episodes finished, not complete" in status and "1/1" in status
+    assert "1 of 6 episodes finished, not complete" in status and "1/1" in status
+    # The started task's 2 other episodes at its 1800 s so far; USB-C has no episode to go by.
+    assert ("the started tasks (MetalPart-0.28mm-v1) need about 1.0 h more on 1 worker(s); not started, no "
+            "estimate: USBC-v1") in status
     assert log.stat().st_size == size
 
 

@@ -113,7 +113,7 @@ def _print_status(out: str | None) -> int:
     from pathlib import Path
 
     from insertbench.harness import results
-    from insertbench.harness.summary import summarise
+    from insertbench.harness.summary import summarise, time_left
 
     if out is None:
         raise SystemExit("insertbench eval: --status needs --out, the results file of the run")
@@ -126,6 +126,11 @@ def _print_status(out: str | None) -> int:
         print(f"{out}: {len(finished)} of {total} episodes finished, not complete (started at commit "
               f"{header['git']['commit'][:12]}; continue it with --resume)")
         doc = dict(header, summary=summarise(finished, settings["tasks"], settings["splits"]))
+        seconds, started, waiting = time_left(finished, settings)
+        if started:
+            print(f"at the wall time per episode so far, the started tasks ({', '.join(map(_short, started))}) "
+                  f"need about {seconds / 3600:.1f} h more on {settings['workers']} worker(s)"
+                  + (f"; not started, no estimate: {', '.join(map(_short, waiting))}" if waiting else ""))
     elif out.exists():
         doc = results.load(out)
         print(f"{out}: complete, {len(doc['episodes'])} episodes (commit {doc['git']['commit'][:12]})")
@@ -133,6 +138,10 @@ def _print_status(out: str | None) -> int:
         raise SystemExit(f"insertbench eval: no run at {out} (neither it nor {log.name} exists)")
     print(format_table(doc))
     return 0
+
+
+def _short(env_id: str) -> str:
+    return env_id.removeprefix("InsertBench/")
 
 
 def _kept(args) -> str:

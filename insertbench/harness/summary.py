@@ -47,3 +47,17 @@ def summarise(episodes: list[dict], tasks: list[str], splits: list[str]) -> list
                          "mean_success_time_s": sum(times) / len(times) if times else None,
                          "failures": dict(sorted(fails.items()))})
     return rows
+
+
+def time_left(episodes: list[dict], settings: dict) -> tuple[float, list[str], list[str]]:
+    """What a running evaluation has left, from its finished ``episodes`` (first records):
+    the wall seconds of the remaining episodes of the tasks it has started, at each task's
+    mean ``wall_s`` so far, divided among its workers; the started tasks; the tasks with
+    no finished episode yet (no estimate: tasks differ many-fold in cost)."""
+    walls = collections.defaultdict(list)
+    for e in episodes:
+        walls[e["env_id"]].append(e["wall_s"])
+    per_task = len(settings["splits"]) * settings["episodes"]
+    seconds = sum((per_task - len(w)) * sum(w) / len(w) for w in walls.values())
+    started = [t for t in settings["tasks"] if t in walls]
+    return seconds / settings["workers"], started, [t for t in settings["tasks"] if t not in walls]

@@ -87,6 +87,56 @@ def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
             "commit": commit}
 
 
+def results_cells(cells: list[Cell], path: Path, policy_id: str) -> dict[str, dict]:
+    """The cells an evaluation of ``policy_id`` already measured, by key: its results file
+    ``path`` (or, while it runs, its episode log) holds episodes 0..n-1 of the cell's split
+    on the public seeds, with the harness's episode loop, as ``run_cell`` runs them. A cell
+    qualifies only if its env is the file's task as this code makes it: the same env id,
+    env kwargs the task record covers (``pose_noise_scale``, ``compliance``: the physics
+    hash), and an equal task record (spec, assets, physics, noise, control rate); the file's
+    run must be unbatched, uncut and observation-only as the cells'. Each cell taken or
+    passed over is said on stderr, with the reason."""
+    import gymnasium as gym
+
+    import insertbench  # noqa: F401  (registers the ids)
+    from insertbench.harness import results
+
+    log = results.log_path(path)
+    if log.exists():
+        header, episodes = results.read_log(log, repair=False)
+        episodes = results.first_records(episodes)
+    else:
+        header = results.load(path)
+        episodes = header["episodes"]
+    s, p = header["settings"], header["policy"]
+    if (p["id"], header["seeds"]["mode"], s.get("batch_size", 1), s["max_steps"]) != (policy_id, "public", 1, None):
+        raise SystemExit(f"{path}: not an unbatched, uncut run of {policy_id} on the public seeds")
+    given = {}
+    for cell in cells:
+        why = None
+        if set(cell.env_kwargs) - {"pose_noise_scale", "compliance"} or cell.task_id not in (None, cell.env_id):
+            continue  # an env the results file's task records cannot vouch for
+        if cell.env_id not in header["tasks"]:
+            continue
+        env = gym.make(cell.env_id, disable_env_checker=True, **cell.env_kwargs)
+        ours = results.fingerprint(env.unwrapped)
+        env.close()
+        if header["tasks"][cell.env_id] != ours:
+            why = "its task record differs from this code's env (physics, noise or spec)"
+        eps = sorted((e for e in episodes if e["env_id"] == cell.env_id and e["split"] == cell.split
+                      and e["index"] < cell.episodes), key=lambda e: e["index"])
+        if why is None and [e["index"] for e in eps] != list(range(cell.episodes)):
+            why = f"it has {len(eps)} of the cell's {cell.episodes} episodes so far"
+        if why is not None:
+            print(f"  {cell.params}: not taken from {path}: {why}", file=sys.stderr)
+            continue
+        kept = [{k: e[k] for k in EPISODE_FIELDS} for e in eps]
+        given[cell.key()] = {"key": cell.key(), "params": cell.params, "episodes": kept,
+                             "wall_s": sum(e["wall_s"] for e in kept), "commit": header["git"]["commit"],
+                             "from": str(path)}
+    return given
+
+
 def episode_log_path(out: Path) -> Path:
     """Where a map's finished episodes go as they end (beside its JSONL of finished cells)."""
     return out.with_name(out.name + ".episodes.jsonl")
@@ -108,9 +158,10 @@ def _episodes_by_cell(rows: list[dict]) -> dict[str, list[dict]]:
 
 
 def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, out: Path | None,
-              resume: bool) -> list[dict]:
+              resume: bool, given: dict[str, dict] | None = None) -> list[dict]:
     """Every cell's result, in ``cells``' order: those finished in ``out`` (with ``resume``),
-    the others from ``worker(cell)`` in ``workers`` processes, each appended to ``out`` as it
+    then those in ``given`` (by key: results measured elsewhere, e.g. ``results_cells``), the
+    others from ``worker(cell)`` in ``workers`` processes, each appended to ``out`` as it
     ends. ``worker`` must be a module-level function (it is pickled)."""
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
@@ -131,6 +182,14 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
         other = sorted({r.get("commit") for r in [*done.values(), *rows]} - {commit}, key=str)
         if other:  # the code changed between the parts of the run: the map mixes commits
             print(f"warning: {out} has work from commits {other}, this run is at {commit}", file=sys.stderr)
+    for cell in [c for c in todo if c.key() in (given or {})]:
+        done[cell.key()] = given[cell.key()]
+        if out is not None:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            with out.open("a") as f:
+                f.write(json.dumps(done[cell.key()]) + "\n")
+        print(f"  {cell.params}: taken from {given[cell.key()]['from']}", file=sys.stderr)
+    todo = [c for c in todo if c.key() not in done]
     if log is not None:
         todo = [replace(c, log=str(log)) for c in todo]
     if todo:
@@ -218,14 +277,16 @@ def add_arguments(parser: argparse.ArgumentParser, episodes: int, figure: Path, 
 
 
 def run_map(args: argparse.Namespace, cells: list[Cell], worker: Callable[[Cell], dict], columns: list[str],
-            plot: Callable[[list[dict], Path, str], None], figure: Path, title: str) -> list[dict]:
-    """Run the cells (``add_arguments``' options), print the table, draw the figure (a
-    ``--quick`` one only where ``--figure`` asks, with "smoke run" in its title)."""
+            plot: Callable[[list[dict], Path, str], None], figure: Path, title: str,
+            given: dict[str, dict] | None = None) -> list[dict]:
+    """Run the cells (``add_arguments``' options; ``given``: cells measured elsewhere, as
+    ``run_cells``), print the table, draw the figure (a ``--quick`` one only where
+    ``--figure`` asks, with "smoke run" in its title)."""
     if args.resume and args.out is None:
         raise SystemExit("--resume needs --out")
     print(f"{len(cells)} cells x {args.episodes} {args.split} episodes, {args.workers} workers", flush=True)
     t0 = time.perf_counter()
-    results = run_cells(cells, worker, args.workers, args.out, args.resume)
+    results = run_cells(cells, worker, args.workers, args.out, args.resume, given)
     print(format_table(columns, results))
     n = sum(len(r["episodes"]) for r in results)
     print(f"{n} episodes, {sum(r['wall_s'] for r in results):.0f} s of worker time, "

@@ -5,6 +5,7 @@ failure classes, as a table and a figure.
     python benchmarks/noise_map.py --out noise_map.jsonl            # 5 x 4 cells x 30 episodes
     python benchmarks/noise_map.py --out noise_map.jsonl --resume   # continue it after a kill
     python benchmarks/noise_map.py --quick --workers 1              # smoke run: 2 cells x 2 episodes
+    python benchmarks/noise_map.py --out noise_map.jsonl --reference leaderboard/results/pose-servo.json
 
 ``pose_noise_scale=k`` multiplies the estimator's error only (docs/perception.md: k = 0 is
 the true poses; calibration, repeatability and depth noise stay). The evaluation harness
@@ -12,7 +13,11 @@ the true poses; calibration, repeatability and depth noise stay). The evaluation
 no env kwargs, so each cell makes ``InsertBench/MetalPart-<c>mm-v1`` with
 ``pose_noise_scale=k`` itself and runs the harness's episode loop on its public ``id``
 seeds (benchmarks/map_cells.py): every cell sees the same episodes, and the policy is told
-the registered id, as in an evaluation.
+the registered id, as in an evaluation. So a k = 1 cell is the first episodes of
+``insertbench eval --policy pose-servo`` on its task's ``id`` split; ``--reference`` takes
+them from that evaluation's results file (or its episode log while it runs) instead of
+running them again, where the file's task record equals this code's env
+(map_cells.results_cells).
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from map_cells import Cell, add_arguments, floats, run_cell, run_map, summary
+from map_cells import Cell, add_arguments, floats, results_cells, run_cell, run_map, summary
 
 from insertbench.harness.reference import pose_servo
 from insertbench.sim.compliance import DEFAULT_MODE, MODES
@@ -80,6 +85,9 @@ def main() -> None:
     parser.add_argument("--clearances", type=floats, default=list(METAL_PART_CLEARANCES_MM),
                         help=f"mm, of the registered tiers {METAL_PART_CLEARANCES_MM}")
     parser.add_argument("--compliance", default=DEFAULT_MODE, choices=sorted(MODES))
+    parser.add_argument("--reference", type=Path, default=None,
+                        help="an `insertbench eval --policy pose-servo` results file (or a running one's --out): "
+                             "its first episodes of each task's id split are the k = 1 cells")
     add_arguments(parser, 30, FIGURE, "0.08 mm, scales 0 and 1, 2 episodes")
     args = parser.parse_args()
     if args.quick:
@@ -91,8 +99,9 @@ def main() -> None:
         parser.error(f"pose_noise_scale must be >= 0, got {args.scales}")
 
     cells = grid(args.scales, args.clearances, args.compliance, args.episodes, args.split)
+    given = None if args.reference is None else results_cells(cells, args.reference, "pose-servo")
     run_map(args, cells, _pose_servo_cell, ["clearance_mm", "pose_noise_scale"], plot, FIGURE,
-            f"pose-servo on MetalPart-v1 ({args.compliance})")
+            f"pose-servo on MetalPart-v1 ({args.compliance})", given)
 
 
 if __name__ == "__main__":

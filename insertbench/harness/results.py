@@ -143,14 +143,17 @@ def task_fingerprints(env_ids) -> dict:
     out = {}
     for env_id in env_ids:
         env = gym.make(env_id, disable_env_checker=True)
-        base = env.unwrapped
-        out[env_id] = {"spec_hash": base.task_spec.spec_hash(), "asset_hash": asset_hash(base.model),
-                       "physics_hash": physics_hash(base.model, base.physics),
-                       "clearance_mm": base.task_spec.clearance_mm, "pose_noise": base.noise_profile.name,
-                       "pose_noise_scale": base.pose_noise_scale,
-                       "control_hz": base.control_hz}
+        out[env_id] = fingerprint(env.unwrapped)
         env.close()
     return out
+
+
+def fingerprint(base) -> dict:
+    """The task record of an ``InsertionEnv`` (``task_fingerprints``), however it was made."""
+    return {"spec_hash": base.task_spec.spec_hash(), "asset_hash": asset_hash(base.model),
+            "physics_hash": physics_hash(base.model, base.physics),
+            "clearance_mm": base.task_spec.clearance_mm, "pose_noise": base.noise_profile.name,
+            "pose_noise_scale": base.pose_noise_scale, "control_hz": base.control_hz}
 
 
 # --------------------------------------------------------------------------- documents

@@ -36,7 +36,7 @@ from insertbench.harness.backends import Backend, Command
 from insertbench.harness.leaderboard import REPRODUCTION_MANIFEST as MANIFEST
 from insertbench.harness.runner import EvalConfig, default_workers, evaluate, make_backend
 from insertbench.reproduce.profiles import Profile
-from insertbench.reproduce.progress import STAGES, WITHOUT_PRETRAIN, Progress
+from insertbench.reproduce.progress import STAGES, WITHOUT_PRETRAIN, Progress, physics_weight
 from insertbench.reproduce.recipes import PreStage, Recipe, load_recipes
 from insertbench.reproduce.tables import render_tables
 
@@ -152,15 +152,16 @@ class _Run:
         self.dataset_kinds = sorted({(r.dataset.obs_mode, p.demos_for(r.dataset))
                                      for r in recipes.values() if r.dataset is not None})
         self.progress.plan("demos", len(self.dataset_kinds) * len(p.tasks),
-                           sum(n for _, n in self.dataset_kinds) * len(p.tasks) * ATTEMPTS_PER_DEMO, config.workers)
+                           sum(self._demo_units(t, n) for _, n in self.dataset_kinds for t in p.tasks), config.workers)
         if self.pre_stages:
             self.progress.plan("pretrain", len(self.pre_stages), sum(map(self._steps, self.pre_stages.values())),
                                config.workers)
         n_seeds = len(p.seeds)
         self.progress.plan("train", n_rec * len(p.tasks) * n_seeds,
                            sum(self._steps(r) for r in recipes.values()) * len(p.tasks) * n_seeds, config.workers)
-        self.progress.plan("eval", n_rec * n_seeds, n_rec * n_seeds * len(p.tasks) * len(p.splits) * p.episodes,
-                           config.workers)
+        # A method's evaluation in measured episodes (the tight tiers' cost more: physics_weight).
+        self.eval_units = sum(physics_weight("eval", t) for t in p.tasks) * len(p.splits) * p.episodes
+        self.progress.plan("eval", n_rec * n_seeds, n_rec * n_seeds * self.eval_units, config.workers)
         self.progress.plan("tables", 1, 0, 1)
 
     # ------------------------------------------------------------------ stages
@@ -171,7 +172,7 @@ class _Run:
         for obs, n in self.dataset_kinds:
             for task in self.profile.tasks:
                 label = f"{task_name(task)} ({obs}, {n} demos)"
-                units = n * ATTEMPTS_PER_DEMO
+                units = self._demo_units(task, n)
                 with _environ(self.env):
                     done = saved_with(self._demo_config(task, obs, n))
                 if done:
@@ -216,7 +217,7 @@ class _Run:
                  for seed in p.seeds]
         self.progress.start("eval", ", ".join(label for _, _, label in units))
         for recipe, seed, label in units:
-            out, n = self.results_path(recipe.method, seed), len(p.tasks) * len(p.splits) * p.episodes
+            out, n = self.results_path(recipe.method, seed), self.eval_units
             if out.exists() and not results_io.log_path(out).exists():
                 self.progress.skip("eval", label, n)
                 continue
@@ -291,6 +292,10 @@ class _Run:
 
     def _steps(self, owner: Recipe | PreStage) -> int:
         return self.profile.steps if self.profile.steps is not None else owner.steps_for(self.profile.name)
+
+    def _demo_units(self, task: str, n: int) -> float:
+        """The demonstrations of one dataset of ``task`` in measured attempts."""
+        return n * ATTEMPTS_PER_DEMO * physics_weight("demos", task)
 
     def _demo_config(self, task: str, obs: str, n: int):
         from insertbench.demos.generate import DemoConfig

@@ -25,9 +25,28 @@ from dataclasses import dataclass, field
 # Other policies' training steps cost more (RPDP about 7 times PoseDP's): the estimate
 # rescales itself once the first trainings end.
 UNIT_COST_S = {"demos": 8.0, "pretrain": 0.57, "train": 0.28, "eval": 23.0}
+# A demonstration attempt's and an episode's cost grows with the task's physics substeps per
+# control step (MetalPart 0.03 and 0.01 mm: 1067); the units above were measured on tasks
+# of these many (demonstrations: MetalPart 0.08 mm; episodes: the quick profile's Plug 134,
+# MetalPart 0.08 mm and USB-C 267). Measured with pose-servo, a simulated second cost 4.9
+# times as much on MetalPart 0.03 mm as on 0.08 mm, for 4 times the substeps.
+MEASURED_SUBSTEPS = {"demos": 267.0, "eval": (134 + 267 + 267) / 3}
 STAGES = ("demos", "pretrain", "train", "eval", "tables")
 # A run's stages: "pretrain" only where a recipe has a pre-stage (Recipe.pretrain).
 WITHOUT_PRETRAIN = tuple(s for s in STAGES if s != "pretrain")
+
+
+def physics_weight(stage: str, env_id: str) -> float:
+    """How many of ``stage``'s measured units (``UNIT_COST_S``) one unit on ``env_id`` costs:
+    its physics substeps per control step against those the unit was measured on (1 for
+    the stages whose cost is not the simulation's)."""
+    if stage not in MEASURED_SUBSTEPS:
+        return 1.0
+    from insertbench.sim.physics import PhysicsSettings
+    from insertbench.tasks import make_spec, registered_ids
+
+    kwargs = registered_ids()[env_id]
+    return PhysicsSettings.for_task(make_spec(**kwargs)).n_substeps / MEASURED_SUBSTEPS[stage]
 
 
 @dataclass

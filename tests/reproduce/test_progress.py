@@ -1,12 +1,12 @@
 """The progress display: done / total per stage, and a time left that starts from the unit
-costs and follows how fast the finished units went."""
+costs (weighed by the tasks' physics) and follows how fast the finished units went."""
 
 import io
 
 import pytest
 
 from insertbench.reproduce import progress as progress_module
-from insertbench.reproduce.progress import UNIT_COST_S, Progress
+from insertbench.reproduce.progress import MEASURED_SUBSTEPS, UNIT_COST_S, Progress, physics_weight
 
 
 @pytest.fixture
@@ -39,3 +39,12 @@ def test_units_found_done_are_not_counted_as_work_left(clock):
     p.skip("demos", "Plug", 10)
     assert p.left_s("demos") == pytest.approx(UNIT_COST_S["demos"] * 20)
     assert p.speed() == 1.0  # nothing measured yet: the unit costs as they are
+
+
+def test_a_tasks_units_weigh_as_its_physics_substeps():
+    # MetalPart 0.03 and 0.01 mm step 4 times as finely as 0.08 mm (docs/physics.md), so a
+    # demonstration there is estimated at 4 of those measured on 0.08 mm; training is not physics.
+    assert physics_weight("demos", "InsertBench/MetalPart-0.08mm-v1") == 1.0
+    assert physics_weight("demos", "InsertBench/MetalPart-0.01mm-v1") == pytest.approx(1067 / 267)
+    assert physics_weight("eval", "InsertBench/MetalPart-0.03mm-v1") == pytest.approx(1067 / MEASURED_SUBSTEPS["eval"])
+    assert physics_weight("train", "InsertBench/MetalPart-0.01mm-v1") == 1.0

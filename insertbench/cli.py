@@ -15,6 +15,7 @@ import sys
 
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench import commands
+from insertbench.parent_watch import exit_with_launcher
 from insertbench.reproduce import cli as reproduce_cli
 
 
@@ -29,6 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    exit_with_launcher()  # a command of a reproduction ends with it (insertbench.parent_watch)
     args = build_parser().parse_args(argv)
     return args.func(args)
 

@@ -28,6 +28,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from insertbench.harness.worker import SINGLE_THREAD_ENV, WorkerConfig
+from insertbench.parent_watch import PARENT_PID_ENV
 
 BACKENDS = ("local", "ray")
 OUTPUT_TAIL = 4000  # characters of a failed command's output kept for its error message
@@ -99,8 +100,10 @@ class LocalBackend(Backend):
                 while queue and len(running) < self.workers:
                     cmd = queue.pop(0)
                     log = _TempOutput()
+                    # The command exits if this run dies (parent_watch): a SIGKILL skips the finally below.
+                    env = {**command_env(cmd.env), PARENT_PID_ENV: str(os.getpid())}
                     proc = subprocess.Popen([sys.executable, *cmd.argv], stdout=log.file, stderr=subprocess.STDOUT,
-                                            env=command_env(cmd.env))
+                                            env=env)
                     running.append((cmd, proc, time.monotonic(), log))
                 time.sleep(0.2)
                 for item in [r for r in running if r[1].poll() is not None]:

@@ -20,15 +20,14 @@ harness goes away.
 
 from __future__ import annotations
 
-import os
 import signal
 import sys
-import threading
 import time
 import traceback
 from dataclasses import astuple, dataclass, field, fields
 
 from insertbench.gl import RenderingUnavailable
+from insertbench.parent_watch import exit_with_parent
 from insertbench.harness.episode import Progress, Watch
 from insertbench.harness.search_metrics import SearchState
 
@@ -148,7 +147,7 @@ def worker_main(conn, shared, config: WorkerConfig) -> None:
     ("done", record) per episode, ("batch_failed", (keys of the episodes not ended, message)),
     ("load_error", text) and ("error", text); jobs come as a list of EpisodeJob (one
     episode, or a batch of one task), None to stop."""
-    _exit_with_parent()
+    exit_with_parent()  # a hung policy would otherwise outlive a killed harness
     # Ctrl-C reaches the whole process group: the harness handles it (keeping the finished
     # episodes) and stops the workers; a KeyboardInterrupt in a worker is then the policy's own.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -195,15 +194,3 @@ def torch_single_thread() -> None:
     except RuntimeError:  # already fixed once torch has run parallel work
         pass
 
-
-def _exit_with_parent() -> None:
-    """Exit if the harness dies (e.g. SIGKILL): a hung policy would otherwise outlive it."""
-    parent = os.getppid()
-
-    def watch_parent():
-        while True:
-            time.sleep(0.5)
-            if os.getppid() != parent:
-                os._exit(3)
-
-    threading.Thread(target=watch_parent, daemon=True).start()

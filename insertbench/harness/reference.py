@@ -177,5 +177,5 @@ def random_walk(checkpoint: str | None = None, **kwargs) -> RandomWalkPolicy:
 # Each reference policy's privilege by its factory's import path: a results file of one
 # must say the same (the leaderboard checks it).
 PRIVILEGED = {f"{__name__}:{factory.__name__}": cls.privileged
-              for factory, cls in ((scripted, ScriptedPolicy), (blind_push, BlindPushPolicy),
-                                   (random_walk, RandomWalkPolicy))}
+              for factory, cls in ((scripted, ScriptedPolicy), (pose_servo, PoseServoPolicy),
+                                   (blind_push, BlindPushPolicy), (random_walk, RandomWalkPolicy))}

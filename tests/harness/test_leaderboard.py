@@ -120,6 +120,14 @@ def _reference_name_on_another_factory(d):
     d["policy"]["id"] = "scripted"
 
 
+def _privileged_pose_servo(d):  # the non-privileged reference, claimed with the truth
+    d["policy"].update(id="pose-servo", target="insertbench.harness.reference:pose_servo", privileged=True)
+
+
+def _pose_servo_name_on_another_factory(d):
+    d["policy"]["id"] = "pose-servo"
+
+
 @pytest.mark.parametrize("tamper,reason", [
     (_tamper_summary, "summary disagrees with its episodes: summary[0].successes"),
     (_foreign_seed, "foreign seeds: 1 episodes are not on the public seed list"),
@@ -137,6 +145,9 @@ def _reference_name_on_another_factory(d):
     (_privileged_push, "blind_push is not privileged; the file says privileged=True"),
     (_reference_name_on_another_factory, "policy 'scripted' is the reference policy "
                                          "insertbench.harness.reference:scripted, but the file's factory is pkg.mod:make"),
+    (_privileged_pose_servo, "pose_servo is not privileged; the file says privileged=True"),
+    (_pose_servo_name_on_another_factory, "policy 'pose-servo' is the reference policy "
+                                          "insertbench.harness.reference:pose_servo, but the file's factory is pkg.mod:make"),
 ])
 def test_inconsistent_files_are_rejected_with_the_reason(fingerprints, tamper, reason):
     doc = make_doc(fingerprints)

@@ -28,6 +28,7 @@ from pathlib import Path
 from insertbench.harness.results import git_state
 from insertbench.harness.runner import default_workers
 from insertbench.harness.summary import wilson_interval
+from insertbench.parent_watch import exit_with_parent
 
 # Per-episode fields a map keeps (of the harness's episode record).
 EPISODE_FIELDS = ("index", "seed", "success", "failure_class", "sim_time_s", "success_time_s", "final_depth_mm",
@@ -195,7 +196,10 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
     if todo:
         if out is not None:
             out.parent.mkdir(parents=True, exist_ok=True)
-        with multiprocessing.get_context("spawn").Pool(min(workers, len(todo)), maxtasksperchild=1) as pool:
+        # Workers end with this process however it dies: a killed map's cell would otherwise
+        # run on, appending to the episode log beside its --resume.
+        with multiprocessing.get_context("spawn").Pool(min(workers, len(todo)), initializer=exit_with_parent,
+                                                       maxtasksperchild=1) as pool:
             for result in pool.imap_unordered(worker, todo):
                 done[result["key"]] = result
                 if out is not None:

@@ -35,7 +35,7 @@ from insertbench.harness import results as results_io
 from insertbench.harness.backends import Backend, Command
 from insertbench.harness.leaderboard import REPRODUCTION_MANIFEST as MANIFEST
 from insertbench.harness.runner import EvalConfig, default_workers, evaluate, make_backend
-from insertbench.reproduce.profiles import Profile
+from insertbench.reproduce.profiles import Profile, unit_name
 from insertbench.reproduce.progress import STAGES, WITHOUT_PRETRAIN, Progress, physics_weight
 from insertbench.reproduce.recipes import PreStage, Recipe, load_recipes
 from insertbench.reproduce.tables import render_tables
@@ -202,7 +202,7 @@ class _Run:
             for seed in self.profile.seeds:
                 for task in self.profile.tasks:
                     out, steps = self.checkpoint_path(recipe, task, seed), self._steps(recipe)
-                    label = f"{self._unit(recipe.method, seed)} {task_name(task)} ({steps} steps)"
+                    label = f"{unit_name(recipe.method, seed, self.profile.seeds)} {task_name(task)} ({steps} steps)"
                     if out.exists():
                         self.progress.skip("train", label, steps)
                         continue
@@ -213,7 +213,7 @@ class _Run:
 
     def evaluate(self, backend: Backend) -> None:
         p = self.profile
-        units = [(recipe, seed, self._unit(recipe.method, seed)) for recipe in self.recipes.values()
+        units = [(recipe, seed, unit_name(recipe.method, seed, p.seeds)) for recipe in self.recipes.values()
                  for seed in p.seeds]
         self.progress.start("eval", ", ".join(label for _, _, label in units))
         for recipe, seed, label in units:
@@ -260,17 +260,12 @@ class _Run:
             except SystemExit:  # argparse said why on stderr
                 raise ReproduceError(f"{owner}: its command does not parse: insertbench {' '.join(argv)}") from None
 
-    def _unit(self, method: str, seed: int) -> str:
-        """The name of one method's training seed: ``method``, or ``method-seed<k>`` in a run
-        of several seeds (its results file's stem and its progress label)."""
-        return method if len(self.profile.seeds) == 1 else f"{method}-seed{seed}"
-
     def checkpoint_dir(self, recipe: Recipe, seed: int) -> Path:
         folder = self.out / "checkpoints" / recipe.method
         return folder if len(self.profile.seeds) == 1 else folder / f"seed{seed}"
 
     def results_path(self, method: str, seed: int) -> Path:
-        return self.out / "results" / f"{self._unit(method, seed)}.json"
+        return self.out / "results" / f"{unit_name(method, seed, self.profile.seeds)}.json"
 
     def pretrained_path(self, pre: PreStage) -> Path:
         return self.out / "pretrained" / f"{pre.name}{pre.output_suffix}"

@@ -67,6 +67,12 @@ class Profile:
         return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
 
+def unit_name(method: str, seed: int, seeds) -> str:
+    """The name of one method's training ``seed`` in a run of the training ``seeds``:
+    ``method``, or ``method-seed<k>`` with several (its results file's stem, its progress label)."""
+    return method if len(seeds) == 1 else f"{method}-seed{seed}"
+
+
 QUICK_TASKS = ("InsertBench/Plug-v1", "InsertBench/MetalPart-0.08mm-v1", "InsertBench/USBC-v1")
 
 PROFILES = {

@@ -17,7 +17,7 @@ from gymnasium.envs.registration import parse_env_id
 from insertbench.harness.paper import TABLES, paper_rows, paper_tables, table_split
 from insertbench.harness.leaderboard import LEADERBOARD_EPISODES
 from insertbench.harness.summary import wilson_interval
-from insertbench.reproduce.profiles import PROFILES
+from insertbench.reproduce.profiles import PROFILES, unit_name
 from insertbench.tasks import registered_ids
 
 DASH = "—"
@@ -123,7 +123,6 @@ def render_tables(results: dict[str, list[dict]], manifest: dict) -> str:
     out += ["## Files", "", "| method | training seed | results file | episodes | policy |", "|---|---|---|---|---|"]
     for method, docs in sorted(results.items()):
         for seed, doc in zip(seeds, docs, strict=True):
-            name = method if len(seeds) == 1 else f"{method}-seed{seed}"
-            out.append(f"| `{method}` | {seed} | `results/{name}.json` | {len(doc['episodes'])} | "
-                       f"`{doc['policy']['target']}` |")
+            out.append(f"| `{method}` | {seed} | `results/{unit_name(method, seed, seeds)}.json` | "
+                       f"{len(doc['episodes'])} | `{doc['policy']['target']}` |")
     return "\n".join(out) + "\n"

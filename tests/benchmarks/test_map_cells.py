@@ -1,0 +1,57 @@
+"""benchmarks/map_cells.py: a map takes from an evaluation's results only the cells whose
+env is the evaluation's task as this code makes it (noise_map --reference)."""
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from insertbench.harness import results
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+from map_cells import EPISODE_FIELDS, Cell, results_cells  # noqa: E402
+
+ENV = "InsertBench/MetalPart-0.28mm-v1"
+
+
+def _running_eval(tmp_path, tasks, policy="pose-servo", **settings) -> Path:
+    """The log of a running evaluation with episodes 0-2 of ENV's id split."""
+    header = {"schema_version": results.SCHEMA_VERSION, "policy": {"id": policy}, "seeds": {"mode": "public"},
+              "git": {"commit": "c0ffee"},
+              "settings": {"batch_size": 1, "max_steps": None, **settings}, "tasks": tasks}
+    episodes = [{"env_id": ENV, "split": "id", **{k: i if k == "index" else 0.5 for k in EPISODE_FIELDS}}
+                for i in range(3)]
+    out = tmp_path / "pose-servo.json"
+    results.log_path(out).write_text("".join(json.dumps(x) + "\n" for x in (header, *episodes)))
+    return out
+
+
+def _cell(episodes=3, **kwargs):
+    return Cell(dict(kwargs, episodes=episodes), ENV, kwargs, episodes=episodes)
+
+
+def test_only_cells_of_the_evaluations_own_env_are_taken(tmp_path, capsys):
+    out = _running_eval(tmp_path, results.task_fingerprints([ENV]))
+    same = _cell(pose_noise_scale=1.0, compliance="aloha")  # the registered defaults, spelled out
+    cells = [same,
+             _cell(pose_noise_scale=0.5, compliance="aloha"),  # another noise scale
+             _cell(pose_noise_scale=1.0, compliance="stiff"),  # other physics
+             _cell(episodes=4, pose_noise_scale=1.0)]  # more episodes than the evaluation has yet
+    given = results_cells(cells, out, "pose-servo")
+    assert list(given) == [same.key()]
+    assert [e["index"] for e in given[same.key()]["episodes"]] == [0, 1, 2]
+    assert given[same.key()]["commit"] == "c0ffee" and given[same.key()]["from"] == str(out)
+    err = capsys.readouterr().err
+    assert err.count("its task record differs from this code's env") == 2
+    assert "it has 3 of the cell's 4 episodes so far" in err
+
+
+def test_a_results_file_of_other_physics_or_another_run_vouches_for_nothing(tmp_path):
+    tasks = results.task_fingerprints([ENV])
+    tasks[ENV]["physics_hash"] = "0" * 16  # written by code with another timestep, compliance...
+    assert results_cells([_cell(pose_noise_scale=1.0)], _running_eval(tmp_path, tasks), "pose-servo") == {}
+    for policy, settings in (("scripted", {}), ("pose-servo", {"batch_size": 4}), ("pose-servo", {"max_steps": 30})):
+        out = _running_eval(tmp_path, results.task_fingerprints([ENV]), policy, **settings)
+        with pytest.raises(SystemExit, match="not an unbatched, uncut run of pose-servo"):
+            results_cells([_cell(pose_noise_scale=1.0)], out, "pose-servo")

@@ -95,20 +95,14 @@ def results_cells(cells: list[Cell], path: Path, policy_id: str) -> dict[str, di
     qualifies only if its env is the file's task as this code makes it: the same env id,
     env kwargs the task record covers (``pose_noise_scale``, ``compliance``: the physics
     hash), and an equal task record (spec, assets, physics, noise, control rate); the file's
-    run must be unbatched, uncut and observation-only as the cells'. Each cell taken or
-    passed over is said on stderr, with the reason."""
+    run must be unbatched and uncut, as the cells are. Each cell passed over for its task
+    record or its episodes is said on stderr, with the reason."""
     import gymnasium as gym
 
     import insertbench  # noqa: F401  (registers the ids)
     from insertbench.harness import results
 
-    log = results.log_path(path)
-    if log.exists():
-        header, episodes = results.read_log(log, repair=False)
-        episodes = results.first_records(episodes)
-    else:
-        header = results.load(path)
-        episodes = header["episodes"]
+    header, episodes, _ = results.read_run(path)
     s, p = header["settings"], header["policy"]
     if (p["id"], header["seeds"]["mode"], s.get("batch_size", 1), s["max_steps"]) != (policy_id, "public", 1, None):
         raise SystemExit(f"{path}: not an unbatched, uncut run of {policy_id} on the public seeds")

@@ -117,25 +117,25 @@ def _print_status(out: str | None) -> int:
 
     if out is None:
         raise SystemExit("insertbench eval: --status needs --out, the results file of the run")
-    out, log = Path(out), results.log_path(Path(out))
-    if log.exists():
-        header, done = results.read_log(log, repair=False)
-        finished = results.first_records(done)
-        settings = header["settings"]
+    out = Path(out)
+    try:
+        doc, finished, complete = results.read_run(out)
+    except FileNotFoundError:
+        raise SystemExit(f"insertbench eval: no run at {out} (neither it nor "
+                         f"{results.log_path(out).name} exists)") from None
+    if complete:
+        print(f"{out}: complete, {len(doc['episodes'])} episodes (commit {doc['git']['commit'][:12]})")
+    else:
+        settings = doc["settings"]
         total = len(settings["tasks"]) * len(settings["splits"]) * settings["episodes"]
         print(f"{out}: {len(finished)} of {total} episodes finished, not complete (started at commit "
-              f"{header['git']['commit'][:12]}; continue it with --resume)")
-        doc = dict(header, summary=summarise(finished, settings["tasks"], settings["splits"]))
+              f"{doc['git']['commit'][:12]}; continue it with --resume)")
+        doc = dict(doc, summary=summarise(finished, settings["tasks"], settings["splits"]))
         seconds, started, waiting = time_left(finished, settings)
         if started:
             print(f"at the wall time per episode so far, the started tasks ({', '.join(map(_short, started))}) "
                   f"need about {seconds / 3600:.1f} h more on {settings['workers']} worker(s)"
                   + (f"; not started, no estimate: {', '.join(map(_short, waiting))}" if waiting else ""))
-    elif out.exists():
-        doc = results.load(out)
-        print(f"{out}: complete, {len(doc['episodes'])} episodes (commit {doc['git']['commit'][:12]})")
-    else:
-        raise SystemExit(f"insertbench eval: no run at {out} (neither it nor {log.name} exists)")
     print(format_table(doc))
     return 0
 

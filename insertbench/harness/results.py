@@ -294,6 +294,18 @@ def first_records(episodes: list[dict]) -> list[dict]:
     return list(first.values())
 
 
+def read_run(out: Path) -> tuple[dict, list[dict], bool]:
+    """The run of ``out`` as it stands, read only (it may be going on): its header (the
+    whole document once it is complete), its finished episodes (the first record of each)
+    and whether it is complete. FileNotFoundError where neither ``out`` nor its log exists."""
+    log = log_path(out)
+    if log.exists():
+        header, episodes = read_log(log, repair=False)
+        return header, first_records(episodes), False
+    doc = load(out)
+    return doc, doc["episodes"], True
+
+
 def write_json_atomic(path: Path, doc: dict) -> None:
     """Write ``doc`` to ``path`` through a temporary file and ``os.replace``: a reader sees
     the old file or the complete new one, never half of it."""

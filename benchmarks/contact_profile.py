@@ -23,7 +23,7 @@ import gymnasium as gym
 import mujoco
 import numpy as np
 
-from insertbench.cli import resolve_tasks
+from insertbench.tasks import resolve_tasks
 from insertbench.expert import ScriptedExpert
 
 STATE = mujoco.mjtState.mjSTATE_INTEGRATION

@@ -88,7 +88,7 @@ def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
             "commit": commit}
 
 
-def results_cells(cells: list[Cell], path: Path, policy_id: str) -> dict[str, dict]:
+def results_cells(cells: list[Cell], path: Path, policy_id: str, awaited: list | None = None) -> dict[str, dict]:
     """The cells an evaluation of ``policy_id`` already measured, by key: its results file
     ``path`` (or, while it runs, its episode log) holds episodes 0..n-1 of the cell's split
     on the public seeds, with the harness's episode loop, as ``run_cell`` runs them. A cell
@@ -96,13 +96,15 @@ def results_cells(cells: list[Cell], path: Path, policy_id: str) -> dict[str, di
     env kwargs the task record covers (``pose_noise_scale``, ``compliance``: the physics
     hash), and an equal task record (spec, assets, physics, noise, control rate); the file's
     run must be unbatched and uncut, as the cells are. Each cell passed over for its task
-    record or its episodes is said on stderr, with the reason."""
+    record or its episodes is said on stderr, with the reason. ``awaited`` (a list), where
+    given, receives the cells the run, still going on, will finish: their env and split in
+    its plan, its task record theirs, too few of their episodes so far."""
     import gymnasium as gym
 
     import insertbench  # noqa: F401  (registers the ids)
     from insertbench.harness import results
 
-    header, episodes, _ = results.read_run(path)
+    header, episodes, complete = results.read_run(path)
     s, p = header["settings"], header["policy"]
     if (p["id"], header["seeds"]["mode"], s.get("batch_size", 1), s["max_steps"]) != (policy_id, "public", 1, None):
         raise SystemExit(f"{path}: not an unbatched, uncut run of {policy_id} on the public seeds")
@@ -122,6 +124,9 @@ def results_cells(cells: list[Cell], path: Path, policy_id: str) -> dict[str, di
                       and e["index"] < cell.episodes), key=lambda e: e["index"])
         if why is None and [e["index"] for e in eps] != list(range(cell.episodes)):
             why = f"it has {len(eps)} of the cell's {cell.episodes} episodes so far"
+            if (awaited is not None and not complete and cell.split in s["splits"]
+                    and s["episodes"] >= cell.episodes):
+                awaited.append(cell)
         if why is not None:
             print(f"  {cell.params}: not taken from {path}: {why}", file=sys.stderr)
             continue

@@ -17,15 +17,17 @@ the registered id, as in an evaluation. So a k = 1 cell is the first episodes of
 ``insertbench eval --policy pose-servo`` on its task's ``id`` split; ``--reference`` takes
 them from that evaluation's results file (or its episode log while it runs) instead of
 running them again, where the file's task record equals this code's env
-(map_cells.results_cells).
+(map_cells.results_cells). Cells that a still-running evaluation has not finished yet (with
+``--out``) run last: the other cells first, then the file is read again.
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
-from map_cells import Cell, add_arguments, floats, results_cells, run_cell, run_map, summary
+from map_cells import Cell, add_arguments, floats, results_cells, run_cell, run_cells, run_map, summary
 
 from insertbench.harness.reference import pose_servo
 from insertbench.sim.compliance import DEFAULT_MODE, MODES
@@ -99,7 +101,16 @@ def main() -> None:
         parser.error(f"pose_noise_scale must be >= 0, got {args.scales}")
 
     cells = grid(args.scales, args.clearances, args.compliance, args.episodes, args.split)
-    given = None if args.reference is None else results_cells(cells, args.reference, "pose-servo")
+    given, awaited = None, []
+    if args.reference is not None:
+        given = results_cells(cells, args.reference, "pose-servo", awaited if args.out else None)
+    if awaited:  # the others first, then what the evaluation has finished by then is taken
+        print(f"{len(awaited)} cells wait for {args.reference} to finish them: the other cells run first",
+              file=sys.stderr, flush=True)
+        run_cells([c for c in cells if c not in awaited], _pose_servo_cell, args.workers, args.out, args.resume,
+                  given)
+        given = results_cells(cells, args.reference, "pose-servo")
+        args = argparse.Namespace(**{**vars(args), "resume": True})
     run_map(args, cells, _pose_servo_cell, ["clearance_mm", "pose_noise_scale"], plot, FIGURE,
             f"pose-servo on MetalPart-v1 ({args.compliance})", given)
 

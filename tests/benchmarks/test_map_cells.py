@@ -55,3 +55,17 @@ def test_a_results_file_of_other_physics_or_another_run_vouches_for_nothing(tmp_
         out = _running_eval(tmp_path, results.task_fingerprints([ENV]), policy, **settings)
         with pytest.raises(SystemExit, match="not an unbatched, uncut run of pose-servo"):
             results_cells([_cell(pose_noise_scale=1.0)], out, "pose-servo")
+
+
+def test_cells_a_running_evaluation_will_finish_are_awaited(tmp_path):
+    planned = _running_eval(tmp_path, results.task_fingerprints([ENV]), splits=["id"], episodes=100)
+    finished, unfinished = _cell(pose_noise_scale=1.0), _cell(episodes=4, pose_noise_scale=1.0)
+    other_physics, other_split = _cell(episodes=4, pose_noise_scale=0.5), Cell({"ood": 1}, ENV, split="ood", episodes=4)
+    awaited = []
+    given = results_cells([finished, unfinished, other_physics, other_split], planned, "pose-servo", awaited)
+    assert list(given) == [finished.key()] and awaited == [unfinished]
+    # A run planned for fewer episodes than the cell's never finishes it.
+    short = _running_eval(tmp_path, results.task_fingerprints([ENV]), splits=["id"], episodes=3)
+    awaited = []
+    results_cells([unfinished], short, "pose-servo", awaited)
+    assert awaited == []

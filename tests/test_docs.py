@@ -49,3 +49,12 @@ def test_harness_doc_lists_every_eval_option_and_reference_policy():
         assert f"{split}: {base:,}".replace(",", " ") in text.replace("\n  ", " ")
     for cls in FAILURE_CLASSES:
         assert f"`{cls}`" in text
+
+
+def test_readme_lists_every_benchmark_script():
+    readme = (DOCS.parent / "README.md").read_text()
+    table = readme[readme.index("## Benchmarks"):]
+    scripts = [p.name for p in sorted((DOCS.parent / "benchmarks").glob("*.py"))
+               if 'if __name__ == "__main__":' in p.read_text()]  # map_cells.py is their library
+    assert len(scripts) >= 10
+    assert [s for s in scripts if f"| `benchmarks/{s}` |" not in table] == []

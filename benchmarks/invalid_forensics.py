@@ -10,6 +10,7 @@ the state it started from (``mujoco.rollout`` and ``mj_step`` agree bit for bit)
 
     python benchmarks/invalid_forensics.py --policy pose-servo --tasks MetalPart-0.08mm-v1 --episodes 10
     python benchmarks/invalid_forensics.py --policy pose-servo --tasks USBC-v1 --indices 23,32
+    python benchmarks/invalid_forensics.py --policy pose-servo --tasks MetalPart-0.03mm-v1 --split ood --indices 36
 """
 
 from __future__ import annotations
@@ -103,7 +104,7 @@ def dissect(env, d_start: mujoco.MjData, nstep: int) -> dict:
     }
 
 
-def run(policy_name: str, env_id: str, index: int, env=None) -> dict:
+def run(policy_name: str, env_id: str, index: int, env=None, split: str = "id") -> dict:
     policy = POLICIES[policy_name]()
     env = env or gym.make(env_id, obs_mode=obs_mode_for(policy.observations), disable_env_checker=True)
     mon = env.unwrapped.monitor
@@ -118,12 +119,12 @@ def run(policy_name: str, env_id: str, index: int, env=None) -> dict:
 
     mon.step = watched
     try:
-        seeds = episode_seeds("id", index)
-        rec = run_episode(env, policy, EpisodeJob(env_id, "id", index, seeds.env_seed, seeds.policy_seed),
+        seeds = episode_seeds(split, index)
+        rec = run_episode(env, policy, EpisodeJob(env_id, split, index, seeds.env_seed, seeds.policy_seed),
                           policy.observations, policy.privileged)
     finally:
         mon.step = step
-    return {"task": env_id.removeprefix("InsertBench/"), "policy": policy_name, "index": index,
+    return {"task": env_id.removeprefix("InsertBench/"), "policy": policy_name, "split": split, "index": index,
             "failure_class": rec["failure_class"], "success": rec["success"], "sim_s": round(rec["sim_time_s"], 2),
             "final_depth_mm": rec["final_depth_mm"] and round(rec["final_depth_mm"], 3),
             "max_wall_um": round(rec["max_wall_penetration_um"], 1), "slip_mm": round(rec["grasp_slip_mm"], 3),
@@ -142,16 +143,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--policy", choices=sorted(POLICIES), default="pose-servo")
     parser.add_argument("--tasks", default="MetalPart-0.08mm-v1")
-    parser.add_argument("--episodes", type=int, default=10, help="id episodes 0 .. n-1 (the harness's public seeds)")
+    parser.add_argument("--split", default="id", choices=("id", "ood"))
+    parser.add_argument("--episodes", type=int, default=10, help="episodes 0 .. n-1 of the split (the harness's public seeds)")
     parser.add_argument("--indices", type=_indices, default=None,
-                        help="id episode indices instead, comma-separated (e.g. those an evaluation found invalid)")
+                        help="episode indices of the split instead, comma-separated (e.g. those an evaluation found invalid)")
     args = parser.parse_args()
     indices = args.indices if args.indices is not None else range(args.episodes)
     for env_id in resolve_tasks(args.tasks):
         policy = POLICIES[args.policy]()
         env = gym.make(env_id, obs_mode=obs_mode_for(policy.observations), disable_env_checker=True)
         for i in indices:
-            print(json.dumps(run(args.policy, env_id, i, env)), flush=True)
+            print(json.dumps(run(args.policy, env_id, i, env, args.split)), flush=True)
         env.close()
 
 

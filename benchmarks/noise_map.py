@@ -110,7 +110,7 @@ def main() -> None:
         run_cells([c for c in cells if c not in awaited], _pose_servo_cell, args.workers, args.out, args.resume,
                   given)
         given = results_cells(cells, args.reference, "pose-servo")
-        args = argparse.Namespace(**{**vars(args), "resume": True})
+        args.resume = True  # the first pass is in --out now
     run_map(args, cells, _pose_servo_cell, ["clearance_mm", "pose_noise_scale"], plot, FIGURE,
             f"pose-servo on MetalPart-v1 ({args.compliance})", given)
 

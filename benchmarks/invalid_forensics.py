@@ -28,7 +28,6 @@ from insertbench import se3
 from insertbench.harness.episode import EpisodeJob, run_episode
 from insertbench.harness.protocol import obs_mode_for
 from insertbench.harness.reference import pose_servo, scripted
-from insertbench.harness.seeds import episode_seeds
 from insertbench.tasks import resolve_tasks
 
 POLICIES = {"pose-servo": pose_servo, "scripted": scripted}
@@ -119,8 +118,7 @@ def run(policy_name: str, env_id: str, index: int, env=None, split: str = "id") 
 
     mon.step = watched
     try:
-        seeds = episode_seeds(split, index)
-        rec = run_episode(env, policy, EpisodeJob(env_id, split, index, seeds.env_seed, seeds.policy_seed),
+        rec = run_episode(env, policy, EpisodeJob.of(env_id, split, index),
                           policy.observations, policy.privileged)
     finally:
         mon.step = step

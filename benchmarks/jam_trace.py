@@ -30,7 +30,6 @@ from insertbench import se3
 from insertbench.harness import reference
 from insertbench.harness.episode import EpisodeJob, run_episode
 from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
-from insertbench.harness.seeds import episode_seeds
 from insertbench.sim import physics
 
 POLICIES = {"scripted": reference.scripted, "pose-servo": reference.pose_servo}
@@ -98,11 +97,10 @@ def trace(env_id: str, index: int, split: str, policy_name: str = "scripted", em
     observations = check_policy(policy)
     env = gym.make(env_id, obs_mode=obs_mode_for(observations), disable_env_checker=True)  # as the harness's
     u = env.unwrapped
-    seeds = episode_seeds(split, index)
-    emit({"task": env_id, "policy": policy_name, "index": index, "env_seed": seeds.env_seed,
+    job = EpisodeJob.of(env_id, split, index)
+    emit({"task": env_id, "policy": policy_name, "index": index, "env_seed": job.seed,
           "timestep_s": u.physics.timestep_s, "n_substeps": u.physics.n_substeps,
           "solref": list(u.physics.mating_solref)})
-    job = EpisodeJob(env_id, split, index, seeds.env_seed, seeds.policy_seed)
     try:
         record = run_episode(_Tracer(env, policy, emit), policy, job, observations, is_privileged(policy))
     finally:

@@ -63,7 +63,6 @@ def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
     import insertbench  # noqa: F401  (registers the ids)
     from insertbench.harness.episode import EpisodeJob, run_episode
     from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
-    from insertbench.harness.seeds import episode_seeds
 
     key, commit = cell.key(), git_state()["commit"]
     log = None if cell.log is None else Path(cell.log)
@@ -75,8 +74,7 @@ def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
                        **cell.env_kwargs)
         try:
             for i in range(len(episodes), cell.episodes):
-                seeds = episode_seeds(cell.split, i)
-                job = EpisodeJob(cell.task_id or cell.env_id, cell.split, i, seeds.env_seed, seeds.policy_seed)
+                job = EpisodeJob.of(cell.task_id or cell.env_id, cell.split, i)
                 rec = run_episode(env, policy, job, observations, is_privileged(policy))
                 episodes.append({k: rec[k] for k in EPISODE_FIELDS})
                 if log is not None:  # one short write per line: workers' appends do not interleave

@@ -29,11 +29,8 @@ def test_expert_inserts_a_seeded_episode(env_id):
 
 def _run_public(env_id, index):
     """``scripted`` on ``id`` episode ``index`` of the harness's public seeds, as the harness runs it."""
-    from insertbench.harness.seeds import episode_seeds
-
     env = gym.make(env_id, obs_mode="pose")  # as the harness makes it for ``scripted``
-    policy, seeds = scripted(), episode_seeds("id", index)
-    job = EpisodeJob(env_id, "id", index, seeds.env_seed, seeds.policy_seed)
+    policy, job = scripted(), EpisodeJob.of(env_id, "id", index)
     return env, policy, run_episode(env, policy, job, policy.observations, is_privileged(policy))
 
 

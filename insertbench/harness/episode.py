@@ -21,6 +21,7 @@ from insertbench.env import FAILURE_CLASSES as ENV_FAILURE_CLASSES
 from insertbench.env import InsertionEnv
 from insertbench.harness.protocol import GOAL_KEYS, PRIVILEGED_INFO_KEY, TaskInfo, has_finished
 from insertbench.harness.search_metrics import SearchState, advance_on, measures
+from insertbench.harness.seeds import episode_seeds
 from insertbench.physics_threads import PhysicsThreads, check_count
 
 FAILURE_CLASSES = ENV_FAILURE_CLASSES + ("policy_error",)
@@ -37,6 +38,12 @@ class EpisodeJob:
     seed: int  # env.reset(seed=)
     policy_seed: int  # TaskInfo.seed
     batch_fallback: str | None = None  # why this episode is rerun unbatched after its batch failed
+
+    @classmethod
+    def of(cls, env_id: str, split: str, index: int, salt: str | None = None) -> EpisodeJob:
+        """Episode ``index`` of ``split`` on the harness's seeds (public without a salt)."""
+        seeds = episode_seeds(split, index, salt)
+        return cls(env_id, split, index, seeds.env_seed, seeds.policy_seed)
 
     @property
     def key(self) -> tuple[str, str, int]:

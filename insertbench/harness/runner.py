@@ -19,7 +19,7 @@ from insertbench.harness import loading, results
 from insertbench.harness.episode import EpisodeJob
 from insertbench.harness.backends import BACKENDS, Backend, LocalBackend
 from insertbench.harness.pool import HarnessError
-from insertbench.harness.seeds import SEED_MODES, episode_seeds, salt_digest, salt_from_environment
+from insertbench.harness.seeds import SEED_MODES, salt_digest, salt_from_environment
 from insertbench.harness.worker import WorkerConfig
 from insertbench.physics_threads import available_cpus
 from insertbench.tasks import SPLITS, registered_ids
@@ -121,7 +121,7 @@ def evaluate(config: EvalConfig, backend: Backend | None = None) -> dict:
     if complete is not None:  # resuming a run that had finished: nothing left to do
         return complete
     finished = {(e["env_id"], e["split"], e["index"]): e for e in done}
-    jobs = [EpisodeJob(t, s, i, *_seed_pair(s, i, salt)) for t in config.tasks for s in config.splits
+    jobs = [EpisodeJob.of(t, s, i, salt) for t in config.tasks for s in config.splits
             for i in range(config.episodes) if (t, s, i) not in finished]
     episodes = list(finished.values())
     log = results.EpisodeLog(results.log_path(out), None) if out and header is not None else None
@@ -187,11 +187,6 @@ def make_backend(name: str, workers: int, address: str | None = None) -> Backend
             raise ImportError(f"the ray backend needs Ray ({exc}): pip install 'insertbench[ray]'") from None
         return RayBackend(workers, address)
     raise ValueError(f"unknown backend {name!r}; known: {', '.join(BACKENDS)}")
-
-
-def _seed_pair(split: str, index: int, salt: str | None) -> tuple[int, int]:
-    s = episode_seeds(split, index, salt)
-    return s.env_seed, s.policy_seed
 
 
 # Header fields a resumed run must share with the run it continues (workers and physics

@@ -9,7 +9,6 @@ import pytest
 
 from insertbench.harness.episode import TIMING_FIELDS, EpisodeJob, run_episode
 from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
-from insertbench.harness.seeds import episode_seeds
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
 from jam_trace import POLICIES, trace  # noqa: E402
@@ -21,10 +20,8 @@ def _untraced(policy_name: str, index: int) -> dict:
     policy = POLICIES[policy_name]()
     observations = check_policy(policy)
     env = gym.make(ENV, obs_mode=obs_mode_for(observations), disable_env_checker=True)
-    seeds = episode_seeds("id", index)
     try:
-        return run_episode(env, policy, EpisodeJob(ENV, "id", index, seeds.env_seed, seeds.policy_seed),
-                           observations, is_privileged(policy))
+        return run_episode(env, policy, EpisodeJob.of(ENV, "id", index), observations, is_privileged(policy))
     finally:
         env.close()
 

@@ -70,7 +70,7 @@ def _contact(geom: mujoco.MjsGeom, physics: PhysicsSettings, friction: float) ->
     geom.condim = 3
 
 
-def _add_piece(s: mujoco.MjSpec, body: mujoco.MjsBody, piece, material: str, physics: PhysicsSettings,
+def add_piece(s: mujoco.MjSpec, body: mujoco.MjsBody, piece, material: str, physics: PhysicsSettings,
                friction: float):
     """One collision piece as a geom with the mating contact parameters."""
     geom = body.add_geom()
@@ -254,13 +254,13 @@ def build_spec(spec: TaskSpec, physics: PhysicsSettings) -> mujoco.MjSpec:
     assets = find_assets(spec)
     target_bodies = {role: s.body(f"target_{role}") for role in ("bore", "top", "floor")}
     for piece in fixture_pieces(spec):
-        geom = _add_piece(s, target_bodies[piece.role], piece, "fixture", physics, spec.friction)
+        geom = add_piece(s, target_bodies[piece.role], piece, "fixture", physics, spec.friction)
         if assets is not None:
             geom.group = COLLISION_GROUP
 
     source = s.body("source")
     for piece in part_pieces(spec):
-        geom = _add_piece(s, source, piece, "steel", physics, spec.friction)
+        geom = add_piece(s, source, piece, "steel", physics, spec.friction)
         geom.density = 0.0 if piece.massless else piece.density or spec.part_density_kg_m3
         if assets is not None or not piece.collides:
             geom.group = COLLISION_GROUP

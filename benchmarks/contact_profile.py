@@ -4,13 +4,15 @@ One scripted-expert episode (split id, seed 0) is recorded; every recorded state
 stepped again on its own, and each state's cost is the *minimum* over repeats of one
 ``mj_step`` and of one ``mj_collision`` (robust to other jobs on a shared machine). The
 states are split into "free" (the part's tip above the entry plane) and "bore" (below).
-Reported per phase: step and collision microseconds and simulated seconds per wall second;
-in the bore, the candidate geom pairs that reach the narrow phase per step, by geom-type
+Reported per phase: step, collision and constraint-solver microseconds, the solver's
+iterations per step, and simulated seconds per wall second; in the bore, the candidate geom pairs that reach the narrow phase per step, by geom-type
 pair (counted through ``mjcb_contactfilter``), and the collision time with each of the
 part's colliding geoms switched off (``contype = conaffinity = 0``): what that geom's pairs
-cost.
+cost. The env perceives as the registered ids do (``--pose-noise foundationpose``), so the
+arm carries the repeatability wander that presses a part into the walls as in an
+evaluation; ``--pose-noise none`` profiles the simulation alone, a smoother episode.
 
-    python benchmarks/contact_profile.py [--tasks Plug-v1,USBC-v1] [--repeats 9]
+    python benchmarks/contact_profile.py [--tasks Plug-v1,USBC-v1] [--repeats 9] [--pose-noise none]
 """
 
 from __future__ import annotations
@@ -46,20 +48,29 @@ def record(env, seed: int):
             return out, info["is_success"]
 
 
-def min_costs(m, d, states, repeats: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per state: minimum wall time (s) of one mj_step and of one mj_collision."""
-    step, col = np.full(len(states), np.inf), np.full(len(states), np.inf)
-    for i, (state, ctrl, _) in enumerate(states):
-        for _ in range(repeats):
-            mujoco.mj_setState(m, d, state, STATE)
-            d.ctrl[:] = ctrl
-            t0 = time.perf_counter()
-            mujoco.mj_step(m, d)
-            t1 = time.perf_counter()
-            mujoco.mj_collision(m, d)
-            t2 = time.perf_counter()
-            step[i], col[i] = min(step[i], t1 - t0), min(col[i], t2 - t1)
-    return step, col
+def min_costs(m, d, states, repeats: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per state: minimum wall time (s) of one mj_step, of its constraint solver (MuJoCo's
+    stage timer) and of one mj_collision, and the solver's iterations in that step."""
+    n = len(states)
+    step, solver, col, iters = np.full(n, np.inf), np.full(n, np.inf), np.full(n, np.inf), np.zeros(n)
+    constraint = d.timer[mujoco.mjtTimer.mjTIMER_CONSTRAINT]
+    mujoco.set_mjcb_time(time.perf_counter)  # MuJoCo's stage timers read this clock
+    try:
+        for i, (state, ctrl, _) in enumerate(states):
+            for _ in range(repeats):
+                mujoco.mj_setState(m, d, state, STATE)
+                d.ctrl[:] = ctrl
+                before = constraint.duration
+                t0 = time.perf_counter()
+                mujoco.mj_step(m, d)
+                t1 = time.perf_counter()
+                solver[i], iters[i] = min(solver[i], constraint.duration - before), d.solver_niter[0]
+                mujoco.mj_collision(m, d)
+                t2 = time.perf_counter()
+                step[i], col[i] = min(step[i], t1 - t0), min(col[i], t2 - t1)
+    finally:
+        mujoco.set_mjcb_time(None)
+    return step, solver, col, iters
 
 
 def candidate_pairs(m, d, states) -> dict[str, float]:
@@ -82,19 +93,20 @@ def candidate_pairs(m, d, states) -> dict[str, float]:
     return {k: v / len(states) for k, v in counts.most_common()}
 
 
-def profile(env_id: str, seed: int, repeats: int) -> None:
-    env = gym.make(env_id, split="id", pose_noise="none").unwrapped
+def profile(env_id: str, seed: int, repeats: int, pose_noise: str) -> None:
+    env = gym.make(env_id, split="id", pose_noise=pose_noise).unwrapped
     m, d = env.model, env.data
     states, success = record(env, seed)
-    step, col = min_costs(m, d, states, repeats)
+    step, solver, col, iters = min_costs(m, d, states, repeats)
     bore = np.array([s[2] for s in states])
     dt = env.physics.timestep_s
-    print(f"{env_id}: {len(states)} control steps, success {success}, whole episode "
-          f"{dt / step.mean():.1f} sim-s/s")
+    print(f"{env_id} (pose noise {pose_noise}): {len(states)} control steps, success {success}, whole episode "
+          f"{dt / step.mean():.2f} sim-s/s")
     for label, mask in (("free", ~bore), ("bore", bore)):
         if mask.any():
             print(f"  {label}: {mask.sum():4d} states, step {step[mask].mean() * 1e6:6.1f} us, collision "
-                  f"{col[mask].mean() * 1e6:6.1f} us, {dt / step[mask].mean():5.1f} sim-s/s")
+                  f"{col[mask].mean() * 1e6:6.1f} us, solver {solver[mask].mean() * 1e6:6.1f} us "
+                  f"({iters[mask].mean():4.1f} iterations), {dt / step[mask].mean():5.2f} sim-s/s")
     in_bore = [s for s, b in zip(states, bore) if b]
     if not in_bore:
         return
@@ -104,7 +116,7 @@ def profile(env_id: str, seed: int, repeats: int) -> None:
     contype, conaffinity = m.geom_contype.copy(), m.geom_conaffinity.copy()
     for g in env.ids.source_geoms:
         m.geom_contype[g] = m.geom_conaffinity[g] = 0
-        _, without = min_costs(m, d, in_bore, repeats)
+        without = min_costs(m, d, in_bore, repeats)[2]
         m.geom_contype[g], m.geom_conaffinity[g] = contype[g], conaffinity[g]
         print(f"  bore, collision without {m.geom(g).name:24s} ({TYPE_NAMES[m.geom_type[g]]:8s}): "
               f"{without.mean() * 1e6:6.1f} us ({(base - without.mean()) * 1e6:+6.1f} us its pairs)")
@@ -116,9 +128,11 @@ def main() -> None:
     parser.add_argument("--tasks", default="Plug-v1,USBC-v1")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--repeats", type=int, default=9)
+    parser.add_argument("--pose-noise", default="foundationpose",
+                        help="perception profile of the env (default: as registered; 'none': the simulation alone)")
     args = parser.parse_args()
     for env_id in resolve_tasks(args.tasks):
-        profile(env_id, args.seed, args.repeats)
+        profile(env_id, args.seed, args.repeats, args.pose_noise)
 
 
 if __name__ == "__main__":

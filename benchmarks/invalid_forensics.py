@@ -27,10 +27,9 @@ import insertbench  # noqa: F401  (registers the ids)
 from insertbench import se3
 from insertbench.harness.episode import EpisodeJob, run_episode
 from insertbench.harness.protocol import obs_mode_for
-from insertbench.harness.reference import pose_servo, scripted
+from insertbench.harness.reference import EXPERT_REFERENCES as POLICIES
 from insertbench.tasks import resolve_tasks
 
-POLICIES = {"pose-servo": pose_servo, "scripted": scripted}
 
 
 def _depth_m(d: mujoco.MjData, ids) -> tuple[float, np.ndarray]:

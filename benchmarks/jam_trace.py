@@ -27,12 +27,11 @@ import numpy as np
 
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench import se3
-from insertbench.harness import reference
 from insertbench.harness.episode import EpisodeJob, run_episode
 from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
+from insertbench.harness.reference import EXPERT_REFERENCES as POLICIES
 from insertbench.sim import physics
 
-POLICIES = {"scripted": reference.scripted, "pose-servo": reference.pose_servo}
 
 
 def fixture_contacts(u) -> list[dict]:

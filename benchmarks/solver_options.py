@@ -27,10 +27,9 @@ import mujoco
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench.harness.episode import EpisodeJob, run_episode
 from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
-from insertbench.harness.reference import pose_servo, scripted
+from insertbench.harness.reference import EXPERT_REFERENCES as POLICIES
 from insertbench.tasks import resolve_tasks
 
-POLICIES = {"pose-servo": pose_servo, "scripted": scripted}
 CONES = {"pyramidal": int(mujoco.mjtCone.mjCONE_PYRAMIDAL), "elliptic": int(mujoco.mjtCone.mjCONE_ELLIPTIC)}
 OPTIONS = {"cone": CONES.__getitem__, "tolerance": float, "impratio": float, "iterations": int,
            "ls_iterations": int}

@@ -174,6 +174,11 @@ def random_walk(checkpoint: str | None = None, **kwargs) -> RandomWalkPolicy:
     return RandomWalkPolicy(RandomWalkConfig(**kwargs))
 
 
+# The two references that run the expert's logic, on the true state and on the observed
+# poses: what the diagnosis scripts (benchmarks/jam_trace.py, invalid_forensics.py,
+# solver_options.py) take by name.
+EXPERT_REFERENCES = {"scripted": scripted, "pose-servo": pose_servo}
+
 # Each reference policy's privilege by its factory's import path: a results file of one
 # must say the same (the leaderboard checks it).
 PRIVILEGED = {f"{__name__}:{factory.__name__}": cls.privileged

@@ -33,7 +33,6 @@ from insertbench.harness.reference import EXPERT_REFERENCES as POLICIES
 from insertbench.sim import physics
 
 
-
 def fixture_contacts(u) -> list[dict]:
     """The part's contacts with the fixture: point and normal (target frame, mm / unit),
     normal force (N), penetration (um), geom names."""

@@ -10,10 +10,10 @@ residual depth, which the rows' regularisation sets, falls as 1/N.
 
 The probe shows this on a task's own fixture pieces and contact parameters. A capsule of
 the part's edge radius, with the part's mass, is driven at a speed and pressed with a
-force into the bore, either on a flat wall (2 points: the capsule's ends) or on the
-wall-chamfer edge (3 points: the wall box's and, twice, the chamfer box's), or on that
-edge with the chamfer box off (1 point). The capsule moves on slide joints only: free,
-it would roll.
+force into the bore: on a flat wall (2 points, the capsule's ends), on the wall-chamfer
+edge (4 points: each end found by the wall box and by the chamfer box), or on that edge
+with the chamfer box off (2 points). The capsule moves on slide joints only (its inertia
+then plays no part): free, it would roll.
 """
 
 from __future__ import annotations

@@ -2,15 +2,17 @@
 
 One scripted-expert episode (split id, seed 0) is recorded; every recorded state is then
 stepped again on its own, and each state's cost is the *minimum* over repeats of one
-``mj_step`` and of one ``mj_collision`` (robust to other jobs on a shared machine). The
-states are split into "free" (the part's tip above the entry plane) and "bore" (below).
-Reported per phase: step, collision and constraint-solver microseconds, the solver's
-iterations per step, and simulated seconds per wall second; in the bore, the candidate geom pairs that reach the narrow phase per step, by geom-type
-pair (counted through ``mjcb_contactfilter``), and the collision time with each of the
-part's colliding geoms switched off (``contype = conaffinity = 0``): what that geom's pairs
-cost. The env perceives as the registered ids do (``--pose-noise foundationpose``), so the
-arm carries the repeatability wander that presses a part into the walls as in an
-evaluation; ``--pose-noise none`` profiles the simulation alone, a smoother episode.
+``mj_step``, of its constraint solver (MuJoCo's stage timer) and of one ``mj_collision``
+(robust to other jobs on a shared machine). The states are split into "free" (the part's
+tip above the entry plane) and "bore" (below). Reported per phase: step, collision and
+solver microseconds, the solver's iterations per step, and simulated seconds per wall
+second; in the bore, the candidate geom pairs that reach the narrow phase per step, by
+geom-type pair (counted through ``mjcb_contactfilter``), and the collision time with each
+of the part's colliding geoms switched off (``contype = conaffinity = 0``): what that
+geom's pairs cost. The env perceives as the registered ids do (``--pose-noise
+foundationpose``), so the arm carries the repeatability error (offset and wander) that
+presses a part into the walls as in an evaluation; ``--pose-noise none`` profiles the
+simulation alone, a smoother episode.
 
     python benchmarks/contact_profile.py [--tasks Plug-v1,USBC-v1] [--repeats 9] [--pose-noise none]
 """

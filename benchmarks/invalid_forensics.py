@@ -19,14 +19,13 @@ import argparse
 import copy
 import json
 
-import gymnasium as gym
 import mujoco
 import numpy as np
 
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench import se3
 from insertbench.harness.episode import EpisodeJob, run_episode
-from insertbench.harness.protocol import obs_mode_for
+from insertbench.harness.protocol import make_env
 from insertbench.harness.reference import EXPERT_REFERENCES as POLICIES
 from insertbench.tasks import resolve_tasks
 
@@ -104,7 +103,7 @@ def dissect(env, d_start: mujoco.MjData, nstep: int) -> dict:
 
 def run(policy_name: str, env_id: str, index: int, env=None, split: str = "id") -> dict:
     policy = POLICIES[policy_name]()
-    env = env or gym.make(env_id, obs_mode=obs_mode_for(policy.observations), disable_env_checker=True)
+    env = env or make_env(env_id, policy)
     mon = env.unwrapped.monitor
     found: dict = {}
     step = mon.step
@@ -148,7 +147,7 @@ def main() -> None:
     indices = args.indices if args.indices is not None else range(args.episodes)
     for env_id in resolve_tasks(args.tasks):
         policy = POLICIES[args.policy]()
-        env = gym.make(env_id, obs_mode=obs_mode_for(policy.observations), disable_env_checker=True)
+        env = make_env(env_id, policy)
         for i in indices:
             print(json.dumps(run(args.policy, env_id, i, env, args.split)), flush=True)
         env.close()

@@ -28,7 +28,7 @@ import numpy as np
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench import se3
 from insertbench.harness.episode import EpisodeJob, run_episode
-from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
+from insertbench.harness.protocol import check_policy, is_privileged, make_env
 from insertbench.harness.reference import EXPERT_REFERENCES as POLICIES
 from insertbench.sim import physics
 
@@ -93,7 +93,7 @@ def trace(env_id: str, index: int, split: str, policy_name: str = "scripted", em
     """Run the episode, ``emit``-ting a header, one row per step and the harness's record."""
     policy = POLICIES[policy_name]()
     observations = check_policy(policy)
-    env = gym.make(env_id, obs_mode=obs_mode_for(observations), disable_env_checker=True)  # as the harness's
+    env = make_env(env_id, policy)  # as the harness's
     u = env.unwrapped
     job = EpisodeJob.of(env_id, split, index)
     emit({"task": env_id, "policy": policy_name, "index": index, "env_seed": job.seed,

@@ -58,11 +58,8 @@ def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
     """The cell's episodes, in one env: ``{"key", "params", "episodes", "wall_s", "commit"}``
     (``wall_s``: the episodes' own wall times, summed). With ``cell.log``, the episodes
     already there for this cell are kept and each new one is appended as it ends."""
-    import gymnasium as gym
-
-    import insertbench  # noqa: F401  (registers the ids)
     from insertbench.harness.episode import EpisodeJob, run_episode
-    from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
+    from insertbench.harness.protocol import check_policy, is_privileged, make_env
 
     key, commit = cell.key(), git_state()["commit"]
     log = None if cell.log is None else Path(cell.log)
@@ -70,8 +67,7 @@ def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
     if len(episodes) < cell.episodes:
         policy = make_policy()
         observations = check_policy(policy)
-        env = gym.make(cell.env_id, obs_mode=obs_mode_for(observations), disable_env_checker=True,
-                       **cell.env_kwargs)
+        env = make_env(cell.env_id, policy, **cell.env_kwargs)
         try:
             for i in range(len(episodes), cell.episodes):
                 job = EpisodeJob.of(cell.task_id or cell.env_id, cell.split, i)

@@ -21,12 +21,11 @@ import argparse
 import json
 import time
 
-import gymnasium as gym
 import mujoco
 
 import insertbench  # noqa: F401  (registers the ids)
 from insertbench.harness.episode import EpisodeJob, run_episode
-from insertbench.harness.protocol import check_policy, is_privileged, obs_mode_for
+from insertbench.harness.protocol import check_policy, is_privileged, make_env
 from insertbench.harness.reference import EXPERT_REFERENCES as POLICIES
 from insertbench.tasks import resolve_tasks
 
@@ -55,7 +54,7 @@ def run(policy_name: str, env_id: str, split: str, index: int, options: dict) ->
     """One harness episode with ``options`` set on the model; its record and CPU seconds."""
     policy = POLICIES[policy_name]()
     observations = check_policy(policy)
-    env = gym.make(env_id, obs_mode=obs_mode_for(observations), disable_env_checker=True)
+    env = make_env(env_id, policy)
     try:
         values = {key: OPTIONS[key](text) for key, text in options.items()}
         for key, value in values.items():

@@ -145,6 +145,29 @@ def crop_size_of(policy) -> int | None:
     return size
 
 
+def env_kwargs_for(policy) -> dict:
+    """The env kwargs the harness runs ``policy`` with: the smallest ``obs_mode`` that gives
+    its observations and the crop it declares (none: the env's default)."""
+    kwargs = {"obs_mode": obs_mode_for(check_policy(policy))}
+    crop = crop_size_of(policy)
+    return kwargs if crop is None else kwargs | {"crop_size": crop}
+
+
+def make_env(env_id: str, policy, **env_kwargs):
+    """The env of ``env_id`` as the harness makes it for ``policy`` (``env_kwargs_for``,
+    no env checker), with ``env_kwargs`` added (a map's ``pose_noise_scale``, say): what a
+    script that replays or varies an evaluation's episodes must use, so that its episodes
+    are the evaluation's."""
+    import gymnasium as gym
+
+    import insertbench  # noqa: F401  (registers the ids)
+
+    clash = set(env_kwargs) & {"obs_mode", "crop_size"}
+    if clash:
+        raise ValueError(f"{', '.join(sorted(clash))} come from the policy's declaration, not from env_kwargs")
+    return gym.make(env_id, **env_kwargs_for(policy), **env_kwargs, disable_env_checker=True)
+
+
 def has_finished(policy) -> bool:
     """The policy's optional ``finished()`` (False for a policy without one)."""
     finished = getattr(policy, "finished", None)

@@ -117,22 +117,17 @@ class JobRunner:
     def __init__(self, policy, observations: tuple[str, ...], meta: dict, config: WorkerConfig):
         self.policy, self.observations, self.meta, self.config = policy, observations, meta, config
         self.envs: dict[str, list] = {}  # per task, as many envs as the largest batch of it so far
-        # The crop the policy declares (its image size), else the env's default.
-        self.env_kwargs = {"obs_mode": meta["obs_mode"]} | (
-            {} if meta.get("crop_size") is None else {"crop_size": meta["crop_size"]})
 
     def run(self, jobs: list, watch, on_done) -> None:
         """Run ``jobs``, ``on_done(record)`` per episode; a batch's failure raises
         ``insertbench.harness.episode.BatchError`` (its unended episodes are rerun unbatched)."""
-        import gymnasium as gym
-
-        import insertbench  # noqa: F401  (registers the ids)
         from insertbench.harness.episode import run_batch, run_episode
+        from insertbench.harness.protocol import make_env
 
         watch.progress(Progress())  # no stale numbers if this episode dies before its first step
         task_envs = self.envs.setdefault(jobs[0].env_id, [])
         while len(task_envs) < len(jobs):
-            task_envs.append(gym.make(jobs[0].env_id, **self.env_kwargs, disable_env_checker=True))
+            task_envs.append(make_env(jobs[0].env_id, self.policy))
         privileged = self.meta["privileged"]
         if len(jobs) == 1:
             on_done(run_episode(task_envs[0], self.policy, jobs[0], self.observations, privileged,

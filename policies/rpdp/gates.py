@@ -5,18 +5,14 @@ predicted; ``insertbench plot gates`` draws them over time, one panel per task.
 
 from __future__ import annotations
 
-import gymnasium as gym
-
-import insertbench  # noqa: F401  (registers the ids)
 from insertbench.harness.episode import EpisodeJob, run_episode
-from insertbench.harness.protocol import obs_mode_for
+from insertbench.harness.protocol import make_env
 
 
 def episode_gates(policy, env_id: str, split: str = "id", index: int = 0, max_steps: int | None = None) -> dict:
     """-> {"time_s": start of each chunk, "gate": its mean gate, "success", "failure_class"}
     for episode ``index`` of ``split`` (the public seeds, as ``insertbench eval``)."""
-    env = gym.make(env_id, obs_mode=obs_mode_for(policy.observations), crop_size=policy.crop_size,
-                   disable_env_checker=True)
+    env = make_env(env_id, policy)
     try:
         record = run_episode(env, policy, EpisodeJob.of(env_id, split, index),
                              policy.observations, policy.privileged, max_steps=max_steps)

@@ -3,9 +3,11 @@
 import gymnasium as gym
 import pytest
 
+from harness_test_policies import ImageChecker
+
 import insertbench  # noqa: F401
 from insertbench.env import OBS_MODES
-from insertbench.harness.protocol import check_policy, crop_size_of, obs_mode_for, training_of
+from insertbench.harness.protocol import check_policy, crop_size_of, env_kwargs_for, make_env, obs_mode_for, training_of
 from insertbench.harness.reference import BlindPushPolicy, ScriptedPolicy
 
 
@@ -99,3 +101,16 @@ def test_a_declared_crop_size_is_checked():
     for bad in (4, 96.0, True):
         with pytest.raises(TypeError, match="crop_size"):
             crop_size_of(Crops(bad))
+
+
+def test_the_env_is_made_with_the_policys_obs_mode_and_declared_crop():
+    assert env_kwargs_for(ScriptedPolicy()) == {"obs_mode": "pose"}
+    assert env_kwargs_for(ImageChecker()) == {"obs_mode": "pose+rgbd"}  # no crop declared: the env's default
+    assert env_kwargs_for(ImageChecker(64)) == {"obs_mode": "pose+rgbd", "crop_size": 64}
+    env = make_env("InsertBench/MetalPart-0.28mm-v1", ImageChecker(64), pose_noise_scale=0.5)
+    u = env.unwrapped
+    assert (u.obs_mode, u.crop_size, u.pose_noise_scale) == ("pose+rgbd", 64, 0.5)
+    assert env.observation_space["rgb"].shape == (64, 64, 3)
+    env.close()
+    with pytest.raises(ValueError, match="crop_size come from the policy"):
+        make_env("InsertBench/MetalPart-0.28mm-v1", ImageChecker(64), crop_size=96)

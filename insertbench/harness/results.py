@@ -120,7 +120,8 @@ def physics_hash(model, settings) -> str:
     """The first 16 hex digits of a SHA-256 of everything that sets how the scene moves and
     touches, besides the mating geometry (``asset_hash``) and the TaskSpec (``spec_hash``):
     the ``PhysicsSettings`` (timestep, substeps, contact parameters, the compliance mode and
-    its stiffness table) and, from the compiled model, the solver options and every joint's
+    its stiffness table) and, from the compiled model, the solver options (with the
+    disable / enable flags where any is set) and every joint's
     stiffness, damping, armature and friction loss, every actuator's gains and every geom's
     friction, contact parameters and margin. A changed compliance table, timestep or
     contact rule changes it."""
@@ -131,6 +132,8 @@ def physics_hash(model, settings) -> str:
                      model.dof_frictionloss, model.actuator_gainprm, model.actuator_biasprm,
                      model.actuator_dynprm, model.geom_friction, model.geom_solref, model.geom_solimp,
                      model.geom_margin))
+    if o.disableflags or o.enableflags:  # hashed only when set: the records of scenes that set none keep their hash
+        h.update(_floats([o.disableflags, o.enableflags]))
     return h.hexdigest()[:16]
 
 

@@ -241,6 +241,13 @@ def build_spec(spec: TaskSpec, physics: PhysicsSettings) -> mujoco.MjSpec:
     s.modelname = f"insertbench_{spec.name}"
     s.option.timestep = physics.timestep_s
     s.option.ccd_tolerance = physics.ccd_tolerance
+    if any(isinstance(piece, Cylinder) for piece in part_pieces(spec)):
+        # MuJoCo's multi-contact (4.0.1 and 4.1.0) can give a cylinder against a small box a
+        # contact as deep as the cylinder is wide: a Plug pin on a chamfer facet box overlapping
+        # it by 11 um got two 3.4 mm contacts with a sideways normal and 31 N of push
+        # (tests/sim/test_scene.py). Without it, each pair's one contact is the exact
+        # penetration (GJK-EPA); the many facet boxes around a pin still give it many contacts.
+        s.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_MULTICCD
 
     for name in ARM_BODIES:
         s.body(name).gravcomp = 1.0

@@ -6,6 +6,7 @@ import json
 import random
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 import pytest
 
@@ -114,3 +115,13 @@ def test_physics_hash_changes_with_the_compliance_timestep_and_contact_settings_
     assert base == hash_of(pose_noise_scale=0.5, split="id")  # neither is physics
     others = {hash_of(compliance="rcc"), hash_of(compliance="stiff"), hash_of(max_timestep_s=0.1e-3)}
     assert base not in others and len(others) == 3
+
+
+def test_physics_hash_changes_with_a_collision_flag():
+    """A disabled collision feature (Plug's multi-contact) is physics: it shows in the hash."""
+    from insertbench.env import InsertionEnv
+
+    env = InsertionEnv("MetalPart", 0.08, pose_noise="none")
+    base = results.physics_hash(env.model, env.physics)
+    env.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_MULTICCD)
+    assert results.physics_hash(env.model, env.physics) != base

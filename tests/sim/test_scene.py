@@ -7,6 +7,7 @@ import pytest
 
 from insertbench.geometry import fixture_pieces, part_mass_kg, part_pieces
 from insertbench.geometry.assets import COLLISION_GROUP, VISUAL_GROUP, find_assets
+from insertbench.geometry.pieces import Cylinder
 from insertbench.sim.physics import PhysicsSettings
 from insertbench.sim.scene import SceneIds, build_model
 from insertbench.tasks import make_spec, plug, registered_ids
@@ -160,3 +161,44 @@ def test_wrist_camera_changes_no_physics():
         replay.append(db.qpos.copy())
     np.testing.assert_array_equal(np.array(replay), np.array(qpos))
     env.close()
+
+
+# A Plug pin (cylinder, r 2 mm) and a bore chamfer facet box, in world poses recorded from a
+# pose-servo episode (Plug-v1 id 27, t = 3.96 s) where MuJoCo's multi-contact gave them two
+# 3.4 mm contacts. Sampling the box's volume puts them 9.4 um into each other.
+_PIN = ("0.002 0.0075", "0.2905501866954816 0.01450679050861414 0.030492990693122578",
+        "0.99677104957649 0.0018545649051168738 -0.0009145258103296441 0.08026953941400626")
+_FACET = ("0.00035355339059327376 0.00032009706091078383 0.00017677669529663688",
+          "0.289474671077632 0.014268661004400756 0.022625",
+          "0.7578448659615523 -0.2188774973323054 -0.3139096216560954 -0.5284170225579325")
+
+
+def _pin_on_facet_depths_um(disableflags: int) -> list[float]:
+    xml = f"""<mujoco><worldbody>
+      <geom type="box" size="{_FACET[0]}" pos="{_FACET[1]}" quat="{_FACET[2]}"/>
+      <body pos="{_PIN[1]}" quat="{_PIN[2]}"><freejoint/><geom type="cylinder" size="{_PIN[0]}"/></body>
+    </worldbody></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    m.opt.disableflags = disableflags
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    return [-c.dist * 1e6 for c in d.contact[:d.ncon]]
+
+
+def test_scenes_with_cylinder_pins_collide_them_without_multicontact():
+    """Plug's pins are cylinders: its scene turns MuJoCo's multi-contact off, which gives a
+    cylinder on a small box a contact as deep as the pin is wide (the recorded pair: over
+    3 mm where the parts overlap by about 10 um). The scenes without cylinders keep it."""
+    specs = {env_id: make_spec(**kwargs) for env_id, kwargs in registered_ids().items()}
+    flags = {env_id: _model(spec)[0].opt.disableflags for env_id, spec in specs.items()}
+    no_multiccd = int(mujoco.mjtDisableBit.mjDSBL_MULTICCD)
+    for env_id, spec in specs.items():
+        has_pins = any(isinstance(p, Cylinder) for p in part_pieces(spec))
+        assert bool(flags[env_id] & no_multiccd) == has_pins, env_id
+    assert flags["InsertBench/Plug-v1"] & no_multiccd
+
+    plug_depths = _pin_on_facet_depths_um(flags["InsertBench/Plug-v1"])
+    assert plug_depths and max(plug_depths) < 20.0, plug_depths  # the overlap, not the pin's width
+    # The MuJoCo behaviour the flag avoids (4.0.1, 4.1.0): when this fails, multi-contact
+    # collides the pair right and the flag can go (docs/physics.md).
+    assert max(_pin_on_facet_depths_um(0)) > 1000.0

@@ -46,7 +46,7 @@ class _Substeps:
     def __init__(self, env):
         u = env.unwrapped
         self.ids, self.monitor, self.step = u.ids, u.monitor, u.monitor.step
-        self.pads = [u.model.geom(name).id for name in PADS]
+        self.pads = {u.model.geom(name).id for name in PADS}
         self.part = set(u.ids.source_geoms.tolist())
         self.hand = u.model.site_bodyid[u.ids.ee_site]
         self.both_at_limit, self.spin = [], []
@@ -57,19 +57,21 @@ class _Substeps:
         self.step(m, d, nstep)
         for _ in range(nstep):
             mujoco.mj_step(m, dd)
-            self.both_at_limit.append(all(self._at_limit(m, dd, pad) for pad in self.pads))
+            self.both_at_limit.append(self._pads_at_limit(m, dd) == self.pads)
             self.spin.append(self._spin(m, dd))
 
-    def _at_limit(self, m, d, pad: int) -> bool:
-        f = np.zeros(6)
+    def _pads_at_limit(self, m, d) -> set[int]:
+        """The pads with a contact on the part at its friction limit."""
+        f, out = np.zeros(6), set()
         for i in range(d.ncon):
             c = d.contact[i]
-            pair = (int(c.geom1), int(c.geom2))
-            if pad in pair and (pair[0] in self.part or pair[1] in self.part):
+            pair = {int(c.geom1), int(c.geom2)}
+            pad = pair.intersection(self.pads) - out
+            if pad and pair & self.part:
                 mujoco.mj_contactForce(m, d, i, f)
                 if f[0] > 0 and np.hypot(f[1], f[2]) >= AT_LIMIT * c.friction[0] * f[0]:
-                    return True
-        return False
+                    out |= pad
+        return out
 
     def _spin(self, m, d) -> float:
         """|angular velocity of the part minus the hand's| about the approach axis (rad/s)."""

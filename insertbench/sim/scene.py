@@ -241,7 +241,8 @@ def build_spec(spec: TaskSpec, physics: PhysicsSettings) -> mujoco.MjSpec:
     s.modelname = f"insertbench_{spec.name}"
     s.option.timestep = physics.timestep_s
     s.option.ccd_tolerance = physics.ccd_tolerance
-    if any(isinstance(piece, Cylinder) for piece in part_pieces(spec)):
+    part = part_pieces(spec)
+    if any(isinstance(piece, Cylinder) for piece in part):
         # MuJoCo's multi-contact (4.0.1 and 4.1.0) can give a cylinder against a small box a
         # contact as deep as the cylinder is wide: a Plug pin on a chamfer facet box overlapping
         # it by 11 um got two 3.4 mm contacts with a sideways normal and 31 N of push
@@ -266,7 +267,7 @@ def build_spec(spec: TaskSpec, physics: PhysicsSettings) -> mujoco.MjSpec:
             geom.group = COLLISION_GROUP
 
     source = s.body("source")
-    for piece in part_pieces(spec):
+    for piece in part:
         geom = add_piece(s, source, piece, "steel", physics, spec.friction)
         geom.density = 0.0 if piece.massless else piece.density or spec.part_density_kg_m3
         if assets is not None or not piece.collides:

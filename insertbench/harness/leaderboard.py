@@ -11,17 +11,21 @@ Each file gets a verdict:
   that are not the public list; salted seeds that do not match the salt the leaderboard was
   given; episodes cut short (``max_steps``); a reference policy whose ``privileged`` flag or
   factory is not its own; an exact copy of another file.
-- **stale** (shown, marked): written by another insertbench version or MuJoCo, or for a task
-  whose TaskSpec hash or asset hash differs from the current task's: the numbers were
-  measured on a different benchmark.
+- **stale** (shown, marked): written by another insertbench version or MuJoCo (every task),
+  or, per task, for a task whose record (TaskSpec, asset, physics hash, noise, control rate)
+  differs from the current task's: those numbers were measured on a different benchmark.
 - **ok** (shown). A salted file whose seeds match the salt in ``INSERTBENCH_SEED_SALT`` is
   **verified**; without the salt its seeds cannot be checked and it is not.
 
-A row is one file, or the files of one method that differ only in its training seed
-(``policy.training.seed``, ``pool_key``): pooled successes per cell with their Wilson
-interval, the per-seed range beside them. Such a file may hold fewer episodes than the
-protocol's; a row with fewer than that per cell is shown unranked. A second file of a
-training seed already pooled is rejected.
+A row is the files of one method and settings (``row_key``): they may differ in the training
+seed (``policy.training.seed``) and in the tasks they ran. Each cell (task, split) of each
+training seed comes from one file: the one that holds it fresh (so a rerun of the tasks
+that changed brings a row up to date, without rerunning the rest), else the newest stale
+one, marked. A second file holding a fresh cell that an earlier (by name) file of the row
+and seed already holds is rejected: one measurement per cell. A cell pools the seeds'
+successes with their Wilson interval, the per-seed range beside them. A file with a
+training seed may hold fewer episodes than the protocol's; a row with fewer than that in a
+cell is shown unranked.
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ import json
 import math
 import os
 from dataclasses import dataclass, field
+from datetime import datetime
 from pathlib import Path
 
 from gymnasium.envs.registration import parse_env_id
@@ -63,6 +68,10 @@ class Verdict:
     reasons: list[str] = field(default_factory=list)
     verified: bool = False
     doc: dict | None = None
+    stale_tasks: dict[str, str] = field(default_factory=dict)  # env_id -> what changed
+
+    def fresh(self, task: str) -> bool:
+        return task not in self.stale_tasks
 
     def reject(self, reason: str) -> "Verdict":
         self.status = "rejected"
@@ -123,11 +132,13 @@ def check(doc: dict, path: Path, current: dict, required_episodes: int = LEADERB
     if reference_problem:
         return v.reject(reference_problem)
 
-    stale = []
+    stale = []  # what makes every task stale, then each stale task's own reason
     if doc["insertbench_version"] != current["insertbench_version"]:
         stale.append(f"insertbench {doc['insertbench_version']} (now {current['insertbench_version']})")
     if doc["software"]["mujoco"] != current["mujoco"]:
         stale.append(f"MuJoCo {doc['software']['mujoco']} (now {current['mujoco']})")
+    if stale:
+        v.stale_tasks = {task: "; ".join(stale) for task in settings["tasks"]}
     for task in settings["tasks"]:
         then, now = doc["tasks"][task], current["tasks"][task]
         changed = [k.replace("_", " ") for k in ("spec_hash", "asset_hash", "physics_hash", "pose_noise",
@@ -135,6 +146,7 @@ def check(doc: dict, path: Path, current: dict, required_episodes: int = LEADERB
                    if then[k] != now[k]]
         if changed:
             stale.append(f"{task.split('/')[1]}: {', '.join(changed)} changed")
+            v.stale_tasks.setdefault(task, f"{', '.join(changed)} changed")
     if stale:
         v.status = "stale"
         v.reasons.append("stale: " + "; ".join(stale))
@@ -189,20 +201,28 @@ def _reject_copies(verdicts: list[Verdict]) -> None:
             seen[key] = v.path
 
 
-def _reject_repeated_training_seeds(verdicts: list[Verdict]) -> None:
-    """Reject a file whose method and settings (``pool_key``) and training seed an earlier
-    (by name) file already has: a row pools each seed once."""
-    seen: dict[tuple[str, int], Path] = {}
+def _reject_repeated_cells(verdicts: list[Verdict]) -> None:
+    """Reject a file holding a fresh cell (task, split) that an earlier (by name) file of the
+    same row (``row_key``) and training seed already holds fresh: one measurement per cell."""
+    seen: dict[tuple, Path] = {}
     for v in verdicts:
-        key = pool_key(v.doc) if v.status != "rejected" else None
-        if key is None:
+        if v.status == "rejected":
             continue
-        seed = v.doc["policy"]["training"]["seed"]
-        if (key, seed) in seen:
-            v.reject(f"training seed {seed} of this method and settings is already in {seen[key, seed].name}: "
-                     "one file per training seed")
+        key = (row_key(v.doc), _training_seed(v.doc))
+        cells = [(r["env_id"], r["split"]) for r in v.doc["summary"] if v.fresh(r["env_id"])]
+        taken = [c for c in cells if (key, c) in seen]
+        if taken:
+            (task, split), = taken[:1]
+            seed = "" if key[1] is None else f" and training seed {key[1]}"
+            v.reject(f"{task} / {split} of this method, settings{seed} is already in "
+                     f"{seen[key, taken[0]].name}: one file per cell")
         else:
-            seen[key, seed] = v.path
+            seen.update({(key, c): v.path for c in cells})
+
+
+def _training_seed(doc: dict) -> int | None:
+    training = doc["policy"].get("training")
+    return None if training is None else training["seed"]
 
 
 def _first_difference(a, b, where: str = "summary") -> str | None:
@@ -235,26 +255,25 @@ def _task_label(env_id: str) -> str:
     return name.replace("MetalPart-", "MetalPart ").replace("mm", " mm").replace("USBC", "USB-C")
 
 
-# What the files pooled into one row may differ in: how and where they were run (provenance,
-# workers, physics threads), the checkpoint (one per training seed), the episode count, and
-# the seed itself.
-_NOT_POOLED_ON = {"policy": ("checkpoint", "checkpoint_sha256", "training"),
-                  "settings": ("workers", "physics_threads", "episodes")}
+# What the files of one row may differ in: how and where they were run (provenance, workers,
+# physics threads), the checkpoint (one per training seed), the episode count, the seed itself,
+# and the tasks they ran (with their records: staleness is per task, and each cell is taken
+# from the file that holds it fresh).
+_NOT_IN_ROW_KEY = {"policy": ("checkpoint", "checkpoint_sha256", "training"),
+                   "settings": ("workers", "physics_threads", "episodes", "tasks")}
 
 
-def pool_key(doc: dict) -> str | None:
-    """What the per-seed files of one row share (JSON): the policy record, its training
-    record without the seed, the settings (batch size included), seed mode and salt, task
-    fingerprints, insertbench and MuJoCo versions. None for a file without a training
-    seed: it is a row of its own."""
+def row_key(doc: dict) -> str:
+    """What the files of one row share (JSON): the policy record, its training record
+    without the seed, the settings but the tasks (batch size included), seed mode and salt,
+    insertbench and MuJoCo versions."""
     training = doc["policy"].get("training")
-    if training is None:
-        return None
-    policy, settings = ({k: v for k, v in doc[part].items() if k not in _NOT_POOLED_ON[part]}
+    policy, settings = ({k: v for k, v in doc[part].items() if k not in _NOT_IN_ROW_KEY[part]}
                         for part in ("policy", "settings"))
     settings.setdefault("batch_size", 1)  # absent in files written before batching
-    return json.dumps({"policy": policy, "training": {k: v for k, v in training.items() if k != "seed"},
-                       "settings": settings, "seeds": doc["seeds"], "tasks": doc["tasks"],
+    return json.dumps({"policy": policy,
+                       "training": None if training is None else {k: v for k, v in training.items() if k != "seed"},
+                       "settings": settings, "seeds": doc["seeds"],
                        "insertbench_version": doc["insertbench_version"], "mujoco": doc["software"]["mujoco"]},
                       sort_keys=True)
 
@@ -265,7 +284,8 @@ class Cell:
 
     successes: int
     episodes: int
-    seed_range: tuple[float, float] | None = None  # min and max of the per-seed rates; None: one file
+    seed_range: tuple[float, float] | None = None  # min and max of the per-seed rates; None: one seed
+    stale: bool = False  # measured on a task record that has changed since
 
     @property
     def rate(self) -> float:
@@ -276,57 +296,102 @@ class Cell:
         return wilson_interval(self.successes, self.episodes)
 
 
+def _cells(v: Verdict) -> dict:
+    return {(r["env_id"], r["split"]): r for r in v.doc["summary"]}
+
+
+def _preference(v: Verdict, task: str) -> tuple:
+    """Which of a row's files holding a cell supplies it (the least): fresh before stale, a
+    stale one newest first, then by name."""
+    stale = not v.fresh(task)
+    return (stale, -datetime.fromisoformat(v.doc["created"]).timestamp() if stale else 0.0, v.path.name)
+
+
 @dataclass
 class Row:
-    """One row of the tables: one file, or the per-seed files of one method (``pool_key``)."""
+    """One row of the tables: the files of one method and settings (``row_key``), each cell
+    of each training seed taken from one of them (``sources``)."""
 
     members: list[Verdict]
     ranked: bool = True
+    sources: dict[tuple[str, str], dict[int | None, Verdict]] = field(init=False)
+
+    def __post_init__(self):
+        held: dict[tuple[str, str], dict[int | None, list[Verdict]]] = {}
+        for v in self.members:
+            for cell in _cells(v):
+                held.setdefault(cell, {}).setdefault(_training_seed(v.doc), []).append(v)
+        self.sources = {cell: {seed: min(vs, key=lambda v: _preference(v, cell[0])) for seed, vs in sorted(
+            per_seed.items(), key=lambda kv: -1 if kv[0] is None else kv[0])} for cell, per_seed in held.items()}
 
     @property
-    def doc(self) -> dict:  # what the members share is read from the first
+    def doc(self) -> dict:  # what the members share (row_key) is read from the first
         return self.members[0].doc
 
     @property
     def pooled(self) -> bool:
         return self.doc["policy"].get("training") is not None
 
-    def _pool(self, counts: list[tuple[int, int]]) -> Cell:
+    @property
+    def seeds(self) -> list[int | None]:
+        return sorted({_training_seed(v.doc) for v in self.members}, key=lambda s: -1 if s is None else s)
+
+    @property
+    def stale(self) -> bool:
+        return any(not v.fresh(task) for (task, _), per_seed in self.sources.items() for v in per_seed.values())
+
+    @property
+    def verified(self) -> bool:
+        return all(v.verified for v in self.members)
+
+    def _pool(self, counts: list[tuple[int, int]], stale: bool = False) -> Cell:
         rates = [k / n for k, n in counts]
         return Cell(sum(k for k, _ in counts), sum(n for _, n in counts),
-                    (min(rates), max(rates)) if len(counts) > 1 else None)
+                    (min(rates), max(rates)) if len(counts) > 1 else None, stale)
 
     def cell(self, task: str, split: str) -> Cell | None:
-        found = [_cells(m).get((task, split)) for m in self.members]
-        if not all(found):  # the members share their tasks and splits: all or none
+        """The seeds that hold the cell, pooled; None where none does."""
+        per_seed = self.sources.get((task, split))
+        if not per_seed:
             return None
-        return self._pool([(r["successes"], r["episodes"]) for r in found])
+        found = [_cells(v)[task, split] for v in per_seed.values()]
+        return self._pool([(r["successes"], r["episodes"]) for r in found],
+                          stale=any(not v.fresh(task) for v in per_seed.values()))
 
     def average(self, split: str) -> Cell | None:
-        """Pooled over the six tasks (None unless every one was run), the per-seed range of
-        each seed's own pooled rate."""
+        """Pooled over the six tasks (None unless every seed of the row holds every one),
+        the per-seed range of each seed's own pooled rate."""
         tasks = list(registered_ids())
-        per_seed = [[_cells(m).get((t, split)) for t in tasks] for m in self.members]
-        if not all(all(rows) for rows in per_seed):
+        per_seed = [[self.sources.get((t, split), {}).get(seed) for t in tasks] for seed in self.seeds]
+        if not all(all(sources) for sources in per_seed):
             return None
-        return self._pool([(sum(r["successes"] for r in rows), sum(r["episodes"] for r in rows))
-                           for rows in per_seed])
+        counts = [[_cells(v)[t, split] for v, t in zip(sources, tasks)] for sources in per_seed]
+        return self._pool([(sum(r["successes"] for r in rows), sum(r["episodes"] for r in rows)) for rows in counts],
+                          stale=any(not v.fresh(t) for sources in per_seed for v, t in zip(sources, tasks)))
+
+    def supplied_by_others(self, v: Verdict) -> dict[str, list[str]]:
+        """The cells ``v`` holds that the row takes from another file: that file's name -> tasks."""
+        out: dict[str, list[str]] = {}
+        seed = _training_seed(v.doc)
+        for (task, split) in _cells(v):
+            source = self.sources[task, split][seed]
+            if source is not v and task not in out.get(source.path.name, []):
+                out.setdefault(source.path.name, []).append(task)
+        return out
 
 
 def pool_rows(shown: list[Verdict], required_episodes: int = LEADERBOARD_EPISODES) -> list[Row]:
-    """The rows of the shown (not rejected) files: the files of one ``pool_key`` pooled
-    (members by training seed), every other file alone; a row with fewer than
-    ``required_episodes`` in any cell is unranked."""
+    """The rows of the shown (not rejected) files: the files of one ``row_key`` are one row
+    (members by training seed, then name); a row with fewer than ``required_episodes`` in any
+    cell is unranked."""
     groups: dict[str, list[Verdict]] = {}
     for v in shown:
-        groups.setdefault(pool_key(v.doc) or f"file:{v.path}", []).append(v)
+        groups.setdefault(row_key(v.doc), []).append(v)
     rows = []
     for members in groups.values():
-        if members[0].doc["policy"].get("training") is not None:
-            members.sort(key=lambda v: v.doc["policy"]["training"]["seed"])
+        members.sort(key=lambda v: (-1 if (s := _training_seed(v.doc)) is None else s, v.path.name))
         row = Row(members)
-        cells = [row.cell(r["env_id"], r["split"]) for r in row.doc["summary"]]
-        row.ranked = all(c.episodes >= required_episodes for c in cells)
+        row.ranked = all(row.cell(task, split).episodes >= required_episodes for task, split in row.sources)
         rows.append(row)
     return sorted(rows, key=_order)
 
@@ -341,22 +406,18 @@ def _labels(rows: list[Row]) -> list[str]:
     out = []
     for r in rows:
         policy, settings = r.doc["policy"], r.doc["settings"]
-        marks = (PRIVILEGED_MARK if policy["privileged"] else "") + (VERIFIED_MARK if r.members[0].verified else "")
+        marks = (PRIVILEGED_MARK if policy["privileged"] else "") + (VERIFIED_MARK if r.verified else "")
         label = f"`{policy['id']}`{' ' + marks if marks else ''}"
         if settings.get("batch_size", 1) > 1:  # absent in files written before batching
             label += f" (batch {settings['batch_size']})"
         if r.pooled:
-            label += f" ({len(r.members)} training seed{'s' * (len(r.members) != 1)})"
+            label += f" ({len(r.seeds)} training seed{'s' * (len(r.seeds) != 1)})"
         names = [m.path.stem for m in r.members]
         if ids.count(policy["id"]) > 1 and names != [policy["id"]]:
             label += f" ({', '.join(names)})"
         out.append(label + (" (unranked)" if not r.ranked else "") +
-                   (" (stale)" if r.members[0].status == "stale" else ""))
+                   (" (stale)" if r.stale else ""))
     return out
-
-
-def _cells(v: Verdict) -> dict:
-    return {(r["env_id"], r["split"]): r for r in v.doc["summary"]}
 
 
 def table(rows: list[Row], split: str) -> str:
@@ -390,18 +451,17 @@ def _fmt(cell: Cell) -> str:
     text = f"{100 * cell.rate:.0f} [{100 * lo:.0f}, {100 * hi:.0f}]"
     if cell.seed_range is not None:
         text += f" ({100 * cell.seed_range[0]:.0f}–{100 * cell.seed_range[1]:.0f})"
-    return text
+    return text + (" (stale)" if cell.stale else "")
 
 
 def _order(row: Row) -> tuple:
-    cells = [row.cell(r["env_id"], r["split"]) for r in row.doc["summary"] if r["split"] == "id"]
+    cells = [row.cell(task, split) for task, split in row.sources if split == "id"]
     rate = sum(c.rate for c in cells) / len(cells) if cells else -1.0
-    return (row.members[0].status == "stale", not row.ranked, -rate, row.doc["policy"]["id"],
-            row.members[0].path.name)
+    return (row.stale, not row.ranked, -rate, row.doc["policy"]["id"], row.members[0].path.name)
 
 
 def _unranked(row: Row) -> tuple:
-    return (row.members[0].status == "stale", row.doc["policy"]["id"], row.members[0].path.name)
+    return (row.stale, row.doc["policy"]["id"], row.members[0].path.name)
 
 
 def render_readme(verdicts: list[Verdict], required_episodes: int, plot_name: str = PLOT_NAME,
@@ -424,8 +484,10 @@ def render_readme(verdicts: list[Verdict], required_episodes: int, plot_name: st
            f"Tasks {_tasks_version()} (docs/env.md, Version history). "
            f"Success rate (%) over {required_episodes} episodes per task and split, with its Wilson 95 % interval "
            "in brackets; tasks numbered as in the paper (1 loosest ... 6 USB-C). Average: the pooled rate over the "
-           "six tasks, with its interval. \"—\": not run. A learned method's files of several training seeds "
-           "are one row: the rate and interval over their pooled episodes, then the range of the per-seed rates "
+           "six tasks, with its interval. \"—\": not run. A method's files are one row: each cell from the "
+           "file that holds it on the current task, so a rerun of the changed tasks replaces only those cells; "
+           "\"(stale)\": a cell measured on a task that has changed since. Files of several training seeds: the "
+           "rate and interval over their pooled episodes, then the range of the per-seed rates "
            f"(min–max) in parentheses; a row with fewer than {required_episodes} pooled episodes in a cell is "
            "unranked (listed after the ranked rows). "
            f"{PRIVILEGED_MARK} privileged (acts on the simulator's ground truth, not a fair comparison); "
@@ -440,12 +502,15 @@ def render_readme(verdicts: list[Verdict], required_episodes: int, plot_name: st
         out += [f"{title}:", "", paper_table(split), ""]
     out += [f"![success against clearance]({plot_name})", "", "## Files", "",
             "| file | status | policy | training seed | seeds | insertbench | notes |", "|---|---|---|---|---|---|---|"]
+    supplied = {id(v): row.supplied_by_others(v) for row in rows for v in row.members}
     for v in sorted(verdicts, key=lambda v: v.path.name):
+        reasons = v.reasons + [f"its {', '.join(_task_label(t) for t in tasks)} cells are taken from {name}"
+                               for name, tasks in supplied.get(id(v), {}).items()]
         d = v.doc if isinstance(v.doc, dict) else {}
         policy = d.get("policy", {}).get("id", "?") if isinstance(d.get("policy"), dict) else "?"
         seeds = d.get("seeds", {}).get("mode", "?") if isinstance(d.get("seeds"), dict) else "?"
         status = v.status + (", verified" if v.verified else "")
-        notes = "; ".join(v.reasons).replace("|", "\\|").replace("\n", " ") or "—"
+        notes = "; ".join(reasons).replace("|", "\\|").replace("\n", " ") or "—"
         version = d.get("insertbench_version", "?")
         training = d.get("policy", {}).get("training") if isinstance(d.get("policy"), dict) else None
         seed = training.get("seed", "?") if isinstance(training, dict) else "—"
@@ -514,7 +579,7 @@ def build(results_dir="leaderboard/results", out_dir="leaderboard", required_epi
             continue
         verdicts.append(check(doc, path, current, required, salt))
     _reject_copies(verdicts)
-    _reject_repeated_training_seeds(verdicts)
+    _reject_repeated_cells(verdicts)
     out_dir.mkdir(parents=True, exist_ok=True)
     readme, plot = out_dir / README_NAME, out_dir / PLOT_NAME
     render_plot(verdicts, plot, required)

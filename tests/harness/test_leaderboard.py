@@ -188,9 +188,12 @@ def test_only_salted_files_checked_against_the_salt_are_verified(fingerprints):
 def test_the_leaderboard_renders_the_papers_tables_and_the_plot(fingerprints, tmp_path):
     folder = tmp_path / "results"
     folder.mkdir()
+    again = make_doc(fingerprints, "method-b", tasks=TASKS[:1], splits=("id",), successes=0)
+    again["policy"]["kwargs"] = {"execution": "settle"}  # other settings: a row of its own
     docs = {"expert.json": make_doc(fingerprints, "scripted", privileged=True),
             "partial.json": make_doc(fingerprints, "method-b", tasks=TASKS[:2], splits=("id",), successes=3),
-            "again.json": make_doc(fingerprints, "method-b", tasks=TASKS[:1], splits=("id",), successes=0),
+            "again.json": again,
+            # the same method and settings on another task: the same row
             "method-b.json": make_doc(fingerprints, "method-b", tasks=TASKS[5:], splits=("id",), successes=1)}
     bad = make_doc(fingerprints, "cheater")
     _foreign_seed(bad)
@@ -212,11 +215,10 @@ def test_the_leaderboard_renders_the_papers_tables_and_the_plot(fingerprints, tm
     # 5/5: 100 % with the Wilson interval [57, 100]; 3/5: 60 [23, 88]; the average pools the six
     # tasks (30/30: [89, 100]).
     assert "| `scripted` † | " + " | ".join(["100 [57, 100]"] * 6) + " | 100 [89, 100] |" in id_table
-    assert "| `method-b` (partial) | 60 [23, 88] | 60 [23, 88] | — | — | — | — | — |" in id_table
-    assert "| `method-b` (partial) | — | — | — | — | — | — | — |" in ood_table
-    assert "| `method-b` (again) | 0 [0, 43] | — |" in id_table  # two files of one policy: told apart
-    # ... and the file named after the policy needs no name: 1/5 on the sixth task only.
-    assert "| `method-b` | — | — | — | — | — | 20 [4, 62] | — |" in id_table and "(method-b)" not in text
+    # partial.json's two tasks and method-b.json's sixth (1/5) in one row; no average (three not run).
+    assert "| `method-b` (method-b, partial) | 60 [23, 88] | 60 [23, 88] | — | — | — | 20 [4, 62] | — |" in id_table
+    assert "| `method-b` (method-b, partial) | — | — | — | — | — | — | — |" in ood_table
+    assert "| `method-b` (again) | 0 [0, 43] | — |" in id_table  # two rows of one policy: told apart
     assert "cheater" not in id_table and "foreign seeds" in text and "not readable as JSON" in text
     assert id_table.index("scripted") < id_table.index("method-b")  # best first
     for method in ("act", "rise", "spot", "posedp", "rpdp"):  # the paper's methods, not run: placeholders
@@ -308,18 +310,21 @@ def test_a_pooled_row_short_of_the_protocols_episodes_is_unranked(fingerprints):
     lambda d: d["settings"].update(batch_size=8),  # batched sampling: its own row
     lambda d: d["policy"]["training"].update(size="paper"),  # another checkpoint family
     lambda d: d["policy"]["kwargs"].update(execution="settle"),
-    lambda d: d["tasks"]["InsertBench/USBC-v1"].update(pose_noise_scale=0.25),  # another noise scale
     lambda d: d["seeds"].update(mode="salted", salt_sha256="0" * 64),
+    lambda d: d.update(insertbench_version="0.0.1"),
 ])
 def test_files_of_other_settings_are_separate_rows(fingerprints, change):
     other = _seed_file(fingerprints, 1, 0)
     change(other)
-    a, b = leaderboard.pool_key(_seed_file(fingerprints, 0, 2)), leaderboard.pool_key(other)
-    assert a is not None and b is not None and a != b
+    a, b = leaderboard.row_key(_seed_file(fingerprints, 0, 2)), leaderboard.row_key(other)
+    assert a != b
     same = _seed_file(fingerprints, 1, 0, n=3)  # another seed, checkpoint and episode count ...
     same["settings"]["workers"] = 7  # ... and workers: how a run was made, not what was run
-    assert leaderboard.pool_key(same) == a
-    assert leaderboard.pool_key(make_doc(fingerprints, "posedp")) is None  # no training seed: a row of its own
+    assert leaderboard.row_key(same) == a
+    # ... and other tasks, or another task record (that cell is stale, not another method).
+    assert leaderboard.row_key(make_doc(fingerprints, "posedp", tasks=TASKS[:2], n=2,
+                                        training={"seed": 4, "size": "cpu", "steps": 3000})) == a
+    assert leaderboard.row_key(make_doc(fingerprints, "posedp")) != a  # no training record: another row
 
 
 def test_separate_rows_of_one_method_are_told_apart(fingerprints):
@@ -331,21 +336,71 @@ def test_separate_rows_of_one_method_are_told_apart(fingerprints):
                                          "`posedp` (1 training seed) (posedp_paper_s0) (unranked)"]
 
 
-def test_a_second_file_of_one_training_seed_is_rejected(fingerprints, tmp_path):
+def test_a_second_file_of_a_cell_is_rejected(fingerprints, tmp_path):
     folder = tmp_path / "results"
     folder.mkdir()
     docs = {"a_s0.json": _seed_file(fingerprints, 0, 2), "b_s0.json": _seed_file(fingerprints, 0, 1),
-            "c_s1.json": _seed_file(fingerprints, 1, 0), "d_paper_s0.json": _seed_file(fingerprints, 0, 0, size="paper")}
+            "c_s1.json": _seed_file(fingerprints, 1, 0), "d_paper_s0.json": _seed_file(fingerprints, 0, 0, size="paper"),
+            "e.json": make_doc(fingerprints, "weak", tasks=TASKS[:1]),
+            "f.json": make_doc(fingerprints, "weak", tasks=TASKS[:2], successes=0)}
     for name, doc in docs.items():
         (folder / name).write_text(json.dumps(doc))
     report = leaderboard.build(folder, tmp_path / "board", required_episodes=N)
     status = {v.path.name: (v.status, v.reasons) for v in report.verdicts}
-    assert status["b_s0.json"] == ("rejected", ["training seed 0 of this method and settings is already in "
-                                                "a_s0.json: one file per training seed"])
-    assert all(status[n][0] == "ok" for n in ("a_s0.json", "c_s1.json", "d_paper_s0.json"))
+    assert status["b_s0.json"] == ("rejected", [f"{TASKS[0]} / id of this method, settings and training seed 0 is "
+                                                "already in a_s0.json: one file per cell"])
+    # Without a training seed the same: f.json measures e.json's first task again.
+    assert status["f.json"] == ("rejected", [f"{TASKS[0]} / id of this method, settings is already in e.json: "
+                                             "one file per cell"])
+    assert all(status[n][0] == "ok" for n in ("a_s0.json", "c_s1.json", "d_paper_s0.json", "e.json"))
     text = report.readme.read_text()
     assert "| `posedp` (2 training seeds) (a_s0, c_s1) (unranked) | 50 [15, 85] (0–100) |" in text
     assert "| `a_s0.json` | ok | `posedp` | 0 | public |" in text  # the training seed per file
+
+
+def _stale_on(doc, task):
+    doc["tasks"][task]["physics_hash"] = "0" * 16  # run before that task's physics changed
+
+
+def test_a_rerun_of_the_changed_task_replaces_only_its_stale_cells(fingerprints, tmp_path):
+    folder = tmp_path / "results"
+    folder.mkdir()
+    old = make_doc(fingerprints, "scripted", privileged=True, successes=4)  # all six tasks, 4/5 each
+    _stale_on(old, TASKS[0])
+    (folder / "scripted.json").write_text(json.dumps(old))
+    report = leaderboard.build(folder, tmp_path / "board", required_episodes=N)
+    assert [v.status for v in report.verdicts] == ["stale"]
+    assert report.verdicts[0].stale_tasks == {TASKS[0]: "physics hash changed"}
+    text = report.readme.read_text()
+    # Until the task is rerun: the row is stale, its first cell marked, the others not.
+    assert "| `scripted` † (stale) | 80 [38, 96] (stale) | 80 [38, 96] | " in text
+
+    rerun = make_doc(fingerprints, "scripted", privileged=True, tasks=TASKS[:1], successes=5)
+    (folder / "scripted-rerun.json").write_text(json.dumps(rerun))
+    report = leaderboard.build(folder, tmp_path / "board", required_episodes=N)
+    assert {v.path.name: v.status for v in report.verdicts} == {"scripted.json": "stale", "scripted-rerun.json": "ok"}
+    (row,) = leaderboard.pool_rows(report.verdicts, N)
+    assert not row.stale and row.ranked
+    assert row.sources[TASKS[0], "ood"][None].path.name == "scripted-rerun.json"
+    assert row.sources[TASKS[1], "ood"][None].path.name == "scripted.json"
+    text = report.readme.read_text()
+    # The rerun's 5/5 on the first task, the old file's 4/5 on the five others: 29/30 on average.
+    assert ("| `scripted` † | 100 [57, 100] | " + " | ".join(["80 [38, 96]"] * 5) + " | 83 [66, 93] |") in text
+    assert "its Plug cells are taken from scripted-rerun.json" in text  # the Files table says so
+
+
+def test_a_cell_no_file_holds_fresh_comes_from_the_newest_stale_file(fingerprints):
+    older, newer = (make_doc(fingerprints, "method-a", tasks=TASKS[:1], successes=k) for k in (1, 3))
+    for doc, created in ((older, "2026-01-01T00:00:00+00:00"), (newer, "2026-02-01T00:00:00+00:00")):
+        _stale_on(doc, TASKS[0])
+        doc["created"] = created
+    verdicts = _verdicts(fingerprints, {"a.json": newer, "b.json": older})
+    assert [v.status for v in verdicts] == ["stale", "stale"]
+    (row,) = leaderboard.pool_rows(verdicts, N)
+    cell = row.cell(TASKS[0], "id")
+    assert (cell.successes, cell.stale, row.stale) == (3, True, True)
+    verdicts = _verdicts(fingerprints, {"a.json": older, "b.json": newer})  # not by name
+    assert leaderboard.pool_rows(verdicts, N)[0].cell(TASKS[0], "id").successes == 3
 
 
 def test_a_training_record_needs_its_seed(fingerprints):

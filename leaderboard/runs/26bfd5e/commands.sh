@@ -3,16 +3,14 @@
 # insertbench installed from it (or PYTHONPATH=<checkout>), and RUNS a folder holding this
 # folder's logs. Two queues, one core each; every step resumes from its log.
 RUNS=${RUNS:?set RUNS to the folder of the logs}
-# Queue 1: pose-servo, then scripted on Plug only (its physics changed at 26bfd5e: the
-# leaderboard takes scripted's other five tasks from results/scripted.json, 661ff61, whose
-# task records are the current ones).
+# Queue 1: pose-servo. (scripted's Plug rerun is finished: results/scripted-plug.json; the
+# leaderboard takes scripted's other five tasks from results/scripted.json, 661ff61, whose task
+# records are the current ones.)
 queue1() {
   python -m insertbench eval --policy pose-servo --tasks all --episodes 100 --workers 1 \
     --out "$RUNS/pose-servo.json" --resume --quiet
-  python -m insertbench eval --policy scripted --tasks InsertBench/Plug-v1 --episodes 100 --workers 1 \
-    --out "$RUNS/scripted-plug.json" --resume --quiet
 }
-# Queue 2, after ../ed9561c's noise map: the envelope's two parts (issue 19 item 11), then
+# Queue 2 (../ed9561c's noise map, before it, is finished): the envelope's two parts (issue 19 item 11), then
 # random and blind-push.
 queue2() {
   python benchmarks/envelope.py --modes aloha --clearances 0.28,0.08,0.01 --workers 1 \

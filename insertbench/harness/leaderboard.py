@@ -145,8 +145,9 @@ def check(doc: dict, path: Path, current: dict, required_episodes: int = LEADERB
                                                            "pose_noise_scale", "control_hz")
                    if then[k] != now[k]]
         if changed:
-            stale.append(f"{task.split('/')[1]}: {', '.join(changed)} changed")
-            v.stale_tasks.setdefault(task, f"{', '.join(changed)} changed")
+            what = f"{', '.join(changed)} changed"
+            stale.append(f"{task.split('/')[1]}: {what}")
+            v.stale_tasks.setdefault(task, what)
     if stale:
         v.status = "stale"
         v.reasons.append("stale: " + "; ".join(stale))
@@ -212,7 +213,7 @@ def _reject_repeated_cells(verdicts: list[Verdict]) -> None:
         cells = [(r["env_id"], r["split"]) for r in v.doc["summary"] if v.fresh(r["env_id"])]
         taken = [c for c in cells if (key, c) in seen]
         if taken:
-            (task, split), = taken[:1]
+            task, split = taken[0]
             seed = "" if key[1] is None else f" and training seed {key[1]}"
             v.reject(f"{task} / {split} of this method, settings{seed} is already in "
                      f"{seen[key, taken[0]].name}: one file per cell")
@@ -223,6 +224,10 @@ def _reject_repeated_cells(verdicts: list[Verdict]) -> None:
 def _training_seed(doc: dict) -> int | None:
     training = doc["policy"].get("training")
     return None if training is None else training["seed"]
+
+
+def _seed_order(seed: int | None) -> int:
+    return -1 if seed is None else seed  # a method without training seeds has the one, None
 
 
 def _first_difference(a, b, where: str = "summary") -> str | None:
@@ -321,8 +326,8 @@ class Row:
         for v in self.members:
             for cell in _cells(v):
                 held.setdefault(cell, {}).setdefault(_training_seed(v.doc), []).append(v)
-        self.sources = {cell: {seed: min(vs, key=lambda v: _preference(v, cell[0])) for seed, vs in sorted(
-            per_seed.items(), key=lambda kv: -1 if kv[0] is None else kv[0])} for cell, per_seed in held.items()}
+        self.sources = {cell: {seed: min(vs, key=lambda v: _preference(v, cell[0])) for seed, vs in per_seed.items()}
+                        for cell, per_seed in held.items()}
 
     @property
     def doc(self) -> dict:  # what the members share (row_key) is read from the first
@@ -334,7 +339,7 @@ class Row:
 
     @property
     def seeds(self) -> list[int | None]:
-        return sorted({_training_seed(v.doc) for v in self.members}, key=lambda s: -1 if s is None else s)
+        return sorted({_training_seed(v.doc) for v in self.members}, key=_seed_order)
 
     @property
     def stale(self) -> bool:
@@ -389,7 +394,7 @@ def pool_rows(shown: list[Verdict], required_episodes: int = LEADERBOARD_EPISODE
         groups.setdefault(row_key(v.doc), []).append(v)
     rows = []
     for members in groups.values():
-        members.sort(key=lambda v: (-1 if (s := _training_seed(v.doc)) is None else s, v.path.name))
+        members.sort(key=lambda v: (_seed_order(_training_seed(v.doc)), v.path.name))
         row = Row(members)
         row.ranked = all(row.cell(task, split).episodes >= required_episodes for task, split in row.sources)
         rows.append(row)

@@ -144,10 +144,20 @@ def _aim_cell(cell: Cell) -> dict:
     return run_cell(cell, lambda: AimErrorPolicy(error))
 
 
+def lateral_capture_mm(clearance_mm: float) -> float:
+    """The largest lateral offset at which the part's tip still lands on the hole's chamfer
+    (so that the chamfer can guide it in): the chamfer's width plus the per-side gap."""
+    spec = metal_part(clearance_mm)
+    return spec.chamfer_mm + spec.gap_mm
+
+
 def plot(results: list[dict], path: Path, title: str) -> None:
-    """Rows: compliance modes; columns: clearances. Success (Wilson 95 %) against tilt, one
-    colour per lateral offset (shifted by a few %, so that equal rates do not hide each
-    other), solid about x and dashed about y; Whitney's bound per axis."""
+    """Two rows per compliance mode, one column per clearance. Top: success (Wilson 95 %)
+    against tilt, one colour per lateral offset run with tilts (``--sweep product``; shifted
+    by a few %, so that equal rates do not hide each other), solid about x and dashed about
+    y, Whitney's bound per axis. Bottom:
+    success against the lateral offset of the untilted cells, the chamfer's capture width
+    beside."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -158,41 +168,59 @@ def plot(results: list[dict], path: Path, title: str) -> None:
     laterals = sorted({r["params"]["lateral_mm"] for r in results})
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(laterals)))
     styles = {"x": "-", "y": "--"}
-    size = (max(6.4, 3.2 * len(clearances)), 2.6 * len(modes))
-    fig, axs = plt.subplots(len(modes), len(clearances), figsize=size, squeeze=False, sharey=True)
+    size = (max(6.4, 3.4 * len(clearances)), 4.8 * len(modes))
+    fig, axs = plt.subplots(2 * len(modes), len(clearances), figsize=size, squeeze=False, sharey=True)
     for (i, mode), (j, c) in itertools.product(enumerate(modes), enumerate(clearances)):
-        ax = axs[i][j]
         here = [r for r in results if r["params"]["mode"] == mode and r["params"]["clearance_mm"] == c]
-        for n, (lat, colour) in enumerate(zip(laterals, colours)):
-            dodge = (n - (len(laterals) - 1) / 2) * 0.02  # keeps equal rates' bars apart
-            row = [r for r in here if r["params"]["lateral_mm"] == lat]
-            tilted = {r["params"]["tilt_axis"] for r in row} - {"-"}
-            for axis in sorted(tilted) or ["-"]:  # untilted cells alone: one marker
-                pts = sorted((r["params"]["tilt_deg"], summary(r)) for r in row
-                             if r["params"]["tilt_axis"] in ("-", axis))
-                x = [t * (1 + dodge) if t else dodge * 0.1 for t, _ in pts]
-                y = [s["rate"] for _, s in pts]
-                err = [[s["rate"] - s["ci95"][0] for _, s in pts], [s["ci95"][1] - s["rate"] for _, s in pts]]
-                label = f"{lat:g} mm" + (f", about {axis}" if axis != "-" else "")
-                ax.errorbar(x, y, yerr=err, color=colour, linestyle=styles.get(axis, "-"), marker="o", ms=3,
-                            capsize=2, label=label if i == 0 and j == 0 else None)
-        for axis in AXES:
-            ax.axvline(whitney_wedging_deg(c, axis), color="k", linestyle=styles[axis], linewidth=0.8, alpha=0.6)
-        ax.set_title(f"{mode}, {c:g} mm", fontsize=9)
-        ax.set_ylim(-0.05, 1.05)
-        ax.set_xscale("symlog", linthresh=0.1)  # tilts from 0.1 deg (Whitney at 0.01 mm) to degrees
-        right = max([r["params"]["tilt_deg"] for r in here] + [whitney_wedging_deg(c, a) for a in AXES])
-        ax.set_xlim(-0.02, 1.3 * right)
-        if i == len(modes) - 1:
-            ax.set_xlabel("aim tilt (deg)")
+        _plot_tilts(axs[2 * i][j], here, c, laterals, colours, styles)
+        _plot_laterals(axs[2 * i + 1][j], here, c)
+        axs[2 * i][j].set_title(f"{mode}, {c:g} mm", fontsize=9)
         if j == 0:
-            ax.set_ylabel("success")
+            axs[2 * i][j].set_ylabel("success")
+            axs[2 * i + 1][j].set_ylabel("success (no tilt)")
     axs[0][0].legend(fontsize=6, title="lateral, tilt axis; black: Whitney c/mu", title_fontsize=6)
+    axs[1][0].legend(fontsize=6)
     fig.suptitle(textwrap.fill(title, 100), fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def _error_bars(summaries: list[dict]) -> list[list[float]]:
+    return [[s["rate"] - s["ci95"][0] for s in summaries], [s["ci95"][1] - s["rate"] for s in summaries]]
+
+
+def _plot_tilts(ax, here: list[dict], c: float, laterals: list[float], colours, styles: dict) -> None:
+    for n, (lat, colour) in enumerate(zip(laterals, colours)):
+        dodge = (n - (len(laterals) - 1) / 2) * 0.02  # keeps equal rates' bars apart
+        row = [r for r in here if r["params"]["lateral_mm"] == lat]
+        tilted = {r["params"]["tilt_axis"] for r in row} - {"-"}
+        if lat and not tilted:
+            continue  # an offset run without tilt only: the lateral panel has it
+        for axis in sorted(tilted) or ["-"]:  # untilted cells alone: one marker
+            pts = sorted((r["params"]["tilt_deg"], summary(r)) for r in row if r["params"]["tilt_axis"] in ("-", axis))
+            x = [t * (1 + dodge) if t else dodge * 0.1 for t, _ in pts]
+            label = f"{lat:g} mm" + (f", about {axis}" if axis != "-" else "")
+            ax.errorbar(x, [s["rate"] for _, s in pts], yerr=_error_bars([s for _, s in pts]), color=colour,
+                        linestyle=styles.get(axis, "-"), marker="o", ms=3, capsize=2, label=label)
+    for axis in AXES:
+        ax.axvline(whitney_wedging_deg(c, axis), color="k", linestyle=styles[axis], linewidth=0.8, alpha=0.6)
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_xscale("symlog", linthresh=0.1)  # tilts from 0.1 deg (Whitney at 0.01 mm) to degrees
+    right = max([r["params"]["tilt_deg"] for r in here] + [whitney_wedging_deg(c, a) for a in AXES])
+    ax.set_xlim(-0.02, 1.3 * right)
+    ax.set_xlabel("aim tilt (deg)", fontsize=8)
+
+
+def _plot_laterals(ax, here: list[dict], c: float) -> None:
+    pts = sorted((r["params"]["lateral_mm"], summary(r)) for r in here if r["params"]["tilt_deg"] == 0)
+    ax.errorbar([lat for lat, _ in pts], [s["rate"] for _, s in pts], yerr=_error_bars([s for _, s in pts]),
+                color="C0", marker="o", ms=3, capsize=2, label="no tilt")
+    ax.axvline(lateral_capture_mm(c), color="k", linestyle=":", linewidth=0.8, alpha=0.6,
+               label="chamfer + per-side gap")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_xlabel("aim lateral offset (mm)", fontsize=8)
 
 
 def execution_comparison(args) -> None:

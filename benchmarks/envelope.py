@@ -6,6 +6,7 @@ execution, if a checkpoint is given.
 
     python benchmarks/envelope.py --out envelope.jsonl          # the full grid (hours)
     python benchmarks/envelope.py --out envelope.jsonl --resume # continue it after a kill
+    python benchmarks/envelope.py --out envelope.jsonl --stop-at-zero  # each curve ends at its first 0/16
     python benchmarks/envelope.py --quick --workers 1           # smoke run: 3 cells x 2 episodes
     python benchmarks/envelope.py --checkpoint ckpt.pt --policy posedp   # + stream vs settle
 
@@ -137,6 +138,22 @@ def grid(modes, clearances, laterals, tilts, axes, sweep: str, lateral_dir_deg: 
     return cells
 
 
+def curves(cells: list[Cell]) -> list[list[Cell]]:
+    """The ``axes`` grid's cells as the figure's curves, each from zero error outwards: per
+    mode and clearance, the untilted lateral offsets, and the tilts about each axis."""
+    groups: dict[tuple, list[Cell]] = {}
+    for cell in cells:
+        groups.setdefault((cell.params["mode"], cell.params["clearance_mm"]), []).append(cell)
+    chains = []
+    for group in groups.values():
+        zero = [c for c in group if c.params["lateral_mm"] == 0 and c.params["tilt_deg"] == 0]
+        chains.append(sorted((c for c in group if c.params["tilt_deg"] == 0), key=lambda c: c.params["lateral_mm"]))
+        for axis in sorted({c.params["tilt_axis"] for c in group} - {"-"}):
+            tilts = [c for c in group if c.params["tilt_axis"] == axis and c.params["lateral_mm"] == 0]
+            chains.append(zero + sorted(tilts, key=lambda c: c.params["tilt_deg"]))
+    return chains
+
+
 def _aim_cell(cell: Cell) -> dict:
     p = cell.params
     error = AimError(p["lateral_mm"], p["lateral_dir_deg"], p["tilt_deg"], "x" if p["tilt_axis"] == "-" else
@@ -262,6 +279,9 @@ def main() -> None:
     parser.add_argument("--axes", default="x,y", help="tilt axes of the part")
     parser.add_argument("--sweep", choices=("axes", "product"), default="axes",
                         help="each error alone (the others zero), or every lateral x tilt (about 4x the cells)")
+    parser.add_argument("--stop-at-zero", action="store_true",
+                        help="stop each curve (the lateral offsets; the tilts about one axis) after its first cell "
+                             "with no success: its larger errors are not run (``axes`` sweep only)")
     add_arguments(parser, 16, FIGURE, "aloha, 0.08 mm, no error / 0.5 mm / 1 deg about x, 2 episodes")
     parser.add_argument("--checkpoint", default=None, help="learned policy for the stream vs settle comparison")
     parser.add_argument("--policy", default="posedp", help="its entry point (posedp or spot)")
@@ -274,6 +294,8 @@ def main() -> None:
     bad = [m for m in modes if m not in MODES] + [a for a in axes if a not in AXES]
     if bad:
         parser.error(f"unknown modes or axes {bad}: modes {sorted(MODES)}, axes {AXES}")
+    if args.stop_at_zero and args.sweep != "axes":
+        parser.error("--stop-at-zero follows the axes sweep's curves; --sweep product has none")
 
     print("Whitney's wedging bound theta < c/mu (deg), MetalPart, mu = "
           f"{metal_part(args.clearances[0]).friction:g}")
@@ -282,7 +304,8 @@ def main() -> None:
     cells = grid(modes, args.clearances, args.lateral_mm, args.tilt_deg, axes, args.sweep, args.lateral_dir_deg,
                  args.episodes, args.split)
     run_map(args, cells, _aim_cell, ["mode", "clearance_mm", "lateral_mm", "tilt_axis", "tilt_deg"], plot, FIGURE,
-            "scripted expert with a constant aim error, MetalPart-v1")
+            "scripted expert with a constant aim error, MetalPart-v1",
+            chains=curves(cells) if args.stop_at_zero else None)
     execution_comparison(args)
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import itertools
 import json
 import multiprocessing
 import sys
@@ -204,6 +205,30 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
     return [done[c.key()] for c in cells]
 
 
+def run_chains(chains: list[list[Cell]], run_wave: Callable[[list[Cell], bool], list[dict]],
+               resume: bool) -> tuple[dict[str, dict], list[Cell]]:
+    """Cells in chains ordered by growing error (a sweep), each chain stopped after its first
+    cell with no success: its larger errors are not run (taken to fail as well). Runs in
+    waves, the next cell of every live chain at once (a cell may open several chains: the
+    zero-error one), through ``run_wave(cells, resume)`` (``run_cells`` with its out file;
+    after the first wave ``resume`` is True, the file then holding this run's own cells).
+    Returns the results by key and the cells not run."""
+    done: dict[str, dict] = {}
+    pos = [0] * len(chains)
+    for wave_number in itertools.count():
+        for j, chain in enumerate(chains):  # past the finished cells; stop at a 0/N one
+            while pos[j] < len(chain) and chain[pos[j]].key() in done:
+                failed = not any(e["success"] for e in done[chain[pos[j]].key()]["episodes"])
+                pos[j] = len(chain) if failed else pos[j] + 1
+        wave = list({chain[i].key(): chain[i] for chain, i in zip(chains, pos) if i < len(chain)}.values())
+        if not wave:
+            break
+        for result in run_wave(wave, resume or wave_number > 0):
+            done[result["key"]] = result
+    skipped = list({c.key(): c for chain in chains for c in chain if c.key() not in done}.values())
+    return done, skipped
+
+
 def read_finished(path: Path) -> dict[str, dict]:
     """Finished cells of a JSONL file by key (none if it does not exist). A torn last line
     (a run killed while writing) is dropped: that cell runs again."""
@@ -275,15 +300,26 @@ def add_arguments(parser: argparse.ArgumentParser, episodes: int, figure: Path, 
 
 def run_map(args: argparse.Namespace, cells: list[Cell], worker: Callable[[Cell], dict], columns: list[str],
             plot: Callable[[list[dict], Path, str], None], figure: Path, title: str,
-            given: dict[str, dict] | None = None) -> list[dict]:
+            given: dict[str, dict] | None = None, chains: list[list[Cell]] | None = None) -> list[dict]:
     """Run the cells (``add_arguments``' options; ``given``: cells measured elsewhere, as
-    ``run_cells``), print the table, draw the figure (a ``--quick`` one only where
+    ``run_cells``; ``chains``: the cells as sweeps, each stopped after its first 0/N cell,
+    as ``run_chains``), print the table, draw the figure (a ``--quick`` one only where
     ``--figure`` asks, with "smoke run" in its title)."""
     if args.resume and args.out is None:
         raise SystemExit("--resume needs --out")
+    if chains is not None and given:
+        raise ValueError("chains take no given cells")
     print(f"{len(cells)} cells x {args.episodes} {args.split} episodes, {args.workers} workers", flush=True)
     t0 = time.perf_counter()
-    results = run_cells(cells, worker, args.workers, args.out, args.resume, given)
+    if chains is None:
+        results = run_cells(cells, worker, args.workers, args.out, args.resume, given)
+    else:
+        done, skipped = run_chains(chains, lambda wave, resume: run_cells(wave, worker, args.workers, args.out, resume),
+                                   args.resume)
+        results = [done[c.key()] for c in cells if c.key() in done]
+        title += ", each sweep stopped after its first 0/N cell"
+        for cell in skipped:
+            print(f"  not run (a smaller error of its sweep scored 0/{cell.episodes}): {cell.params}")
     print(format_table(columns, results))
     n = sum(len(r["episodes"]) for r in results)
     print(f"{n} episodes, {sum(r['wall_s'] for r in results):.0f} s of worker time, "

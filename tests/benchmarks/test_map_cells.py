@@ -10,7 +10,7 @@ import pytest
 from insertbench.harness import results
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-from map_cells import EPISODE_FIELDS, Cell, results_cells  # noqa: E402
+from map_cells import EPISODE_FIELDS, Cell, results_cells, run_chains  # noqa: E402
 
 ENV = "InsertBench/MetalPart-0.28mm-v1"
 
@@ -69,3 +69,33 @@ def test_cells_a_running_evaluation_will_finish_are_awaited(tmp_path):
     awaited = []
     results_cells([unfinished], short, "pose-servo", awaited)
     assert awaited == []
+
+
+def _fake_wave(rates: dict, waves: list):
+    """A run_wave that records each wave and gives cell c round(rates[c] * 4) successes of 4."""
+    def run_wave(cells, resume):
+        waves.append(([c.params["e"] for c in cells], resume))
+        return [{"key": c.key(), "params": c.params,
+                 "episodes": [{"success": i < round(rates[c.params["e"]] * 4)} for i in range(4)]} for c in cells]
+    return run_wave
+
+
+def test_a_chain_stops_after_its_first_cell_with_no_success():
+    cells = {e: Cell({"e": e}, ENV, episodes=4) for e in ("0", "a1", "a2", "a3", "b1", "b2")}
+    rates = {"0": 1.0, "a1": 0.5, "a2": 0.0, "a3": 1.0, "b1": 0.25, "b2": 0.0}
+    waves = []
+    chains = [[cells[e] for e in ("0", "a1", "a2", "a3")], [cells[e] for e in ("0", "b1", "b2")]]
+    done, skipped = run_chains(chains, _fake_wave(rates, waves), resume=False)
+    # The shared zero cell runs once; then one cell of each live chain per wave; a3 is past a2's 0/4.
+    assert waves == [(["0"], False), (["a1", "b1"], True), (["a2", "b2"], True)]
+    assert sorted(r["params"]["e"] for r in done.values()) == ["0", "a1", "a2", "b1", "b2"]
+    assert [c.params["e"] for c in skipped] == ["a3"]
+
+
+def test_a_zero_error_cell_with_no_success_stops_every_chain_through_it():
+    cells = {e: Cell({"e": e}, ENV, episodes=4) for e in ("0", "a1", "b1")}
+    waves = []
+    done, skipped = run_chains([[cells["0"], cells["a1"]], [cells["0"], cells["b1"]]],
+                               _fake_wave({"0": 0.0, "a1": 1.0, "b1": 1.0}, waves), resume=True)
+    assert waves == [(["0"], True)] and list(done) == [cells["0"].key()]
+    assert sorted(c.params["e"] for c in skipped) == ["a1", "b1"]

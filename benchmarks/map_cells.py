@@ -316,10 +316,13 @@ def run_map(args: argparse.Namespace, cells: list[Cell], worker: Callable[[Cell]
     else:
         done, skipped = run_chains(chains, lambda wave, resume: run_cells(wave, worker, args.workers, args.out, resume),
                                    args.resume)
+        # Cells past a chain's stop that an earlier run finished are measurements all the same.
+        done.update(read_finished(args.out) if args.resume and args.out is not None else {})
         results = [done[c.key()] for c in cells if c.key() in done]
         title += ", each sweep stopped after its first 0/N cell"
         for cell in skipped:
-            print(f"  not run (a smaller error of its sweep scored 0/{cell.episodes}): {cell.params}")
+            if cell.key() not in done:
+                print(f"  not run (a smaller error of its sweep scored 0/{cell.episodes}): {cell.params}")
     print(format_table(columns, results))
     n = sum(len(r["episodes"]) for r in results)
     print(f"{n} episodes, {sum(r['wall_s'] for r in results):.0f} s of worker time, "

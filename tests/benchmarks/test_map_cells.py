@@ -1,6 +1,7 @@
 """benchmarks/map_cells.py: a map takes from an evaluation's results only the cells whose
 env is the evaluation's task as this code makes it (noise_map --reference)."""
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -10,7 +11,7 @@ import pytest
 from insertbench.harness import results
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-from map_cells import EPISODE_FIELDS, Cell, results_cells, run_chains  # noqa: E402
+from map_cells import EPISODE_FIELDS, Cell, results_cells, run_chains, run_map  # noqa: E402
 
 ENV = "InsertBench/MetalPart-0.28mm-v1"
 
@@ -99,3 +100,23 @@ def test_a_zero_error_cell_with_no_success_stops_every_chain_through_it():
                                _fake_wave({"0": 0.0, "a1": 1.0, "b1": 1.0}, waves), resume=True)
     assert waves == [(["0"], True)] and list(done) == [cells["0"].key()]
     assert sorted(c.params["e"] for c in skipped) == ["a1", "b1"]
+
+
+def test_a_map_keeps_the_cells_past_a_stop_that_an_earlier_run_finished(tmp_path, capsys):
+    cells = [Cell({"e": e}, ENV, episodes=2) for e in ("0", "a1", "a2", "a3")]
+    wins = {"0": 2, "a1": 0, "a2": 1}  # a3 never ran; a2 did, before the stop rule was asked for
+    out = tmp_path / "map.jsonl"
+    out.write_text("".join(json.dumps({"key": c.key(), "params": c.params, "wall_s": 1.0, "commit": "c0ffee",
+                                       "episodes": [dict.fromkeys(EPISODE_FIELDS, 0.5) | {"success": i < wins[e]}
+                                                    for i in range(2)]}) + "\n"
+                           for c, e in zip(cells, wins)))
+    args = argparse.Namespace(out=out, resume=True, workers=1, episodes=2, split="id", figure=tmp_path / "f.png",
+                              quick=False)
+    drawn = []
+    results = run_map(args, cells, worker=None, columns=["e"], plot=lambda r, path, title: drawn.append(title),
+                      figure=tmp_path / "f.png", title="t", chains=[cells])
+    assert [r["params"]["e"] for r in results] == ["0", "a1", "a2"]
+    out_text = capsys.readouterr().out
+    assert "not run (a smaller error of its sweep scored 0/2): {'e': 'a3'}" in out_text
+    assert "{'e': 'a2'}" not in out_text.split("not run")[-1]
+    assert drawn == ["t, each sweep stopped after its first 0/N cell, 2 id episodes per cell"]

@@ -1,24 +1,35 @@
 #!/usr/bin/env bash
-# The runs pinned at 26bfd5e (Plug's multi-contact fix). From that commit's checkout, with
-# insertbench installed from it (or PYTHONPATH=<checkout>), and RUNS a folder holding this
-# folder's logs. Two queues, one core each; every step resumes from its log.
+# The runs on tasks v1 as of 26bfd5e (Plug's multi-contact fix), logs in this folder. Two queues,
+# one core each; every step resumes from its log. RUNS: a folder holding this folder's logs;
+# CHECKOUT_26BFD5E and CHECKOUT_B80C06B: checkouts of those commits (PYTHONPATH is set to each).
 RUNS=${RUNS:?set RUNS to the folder of the logs}
+A=${CHECKOUT_26BFD5E:?set CHECKOUT_26BFD5E to a checkout of 26bfd5e}
+B=${CHECKOUT_B80C06B:?set CHECKOUT_B80C06B to a checkout of b80c06b}
 # Queue 1: pose-servo. (scripted's Plug rerun is finished: results/scripted-plug.json; the
 # leaderboard takes scripted's other five tasks from results/scripted.json, 661ff61, whose task
 # records are the current ones.)
 queue1() {
-  python -m insertbench eval --policy pose-servo --tasks all --episodes 100 --workers 1 \
+  cd "$A" && PYTHONPATH="$A" python -m insertbench eval --policy pose-servo --tasks all --episodes 100 --workers 1 \
     --out "$RUNS/pose-servo.json" --resume --quiet
 }
-# Queue 2 (../ed9561c's noise map, before it, is finished): the envelope's two parts (issue 19 item 11), then
-# random and blind-push.
+# Queue 2 (../ed9561c's noise map, before it, is finished): the envelope's two parts (issue 19
+# item 11), then random and blind-push. The envelope's cells up to 0.01 mm's 0.1 deg about x ran
+# at 26bfd5e; the rest run at b80c06b, whose --stop-at-zero ends each curve at its first 0/16
+# cell. Between the two commits no task's physics, assets or noise changed (equal task records)
+# and neither did the expert: only the leaderboard, the figure and the map's runner.
 queue2() {
-  python benchmarks/envelope.py --modes aloha --clearances 0.28,0.08,0.01 --workers 1 \
-    --out "$RUNS/envelope-aloha.jsonl" --resume --figure "$RUNS/envelope-aloha.png"
-  python benchmarks/envelope.py --modes rcc,stiff --clearances 0.08 --workers 1 \
-    --out "$RUNS/envelope-modes.jsonl" --resume --figure "$RUNS/envelope-modes.png"
+  cd "$B" && PYTHONPATH="$B" python benchmarks/envelope.py --modes aloha --clearances 0.28,0.08,0.01 --workers 1 \
+    --stop-at-zero --out "$RUNS/envelope-aloha.jsonl" --resume --figure "$RUNS/envelope-aloha.png"
+  cd "$B" && PYTHONPATH="$B" python benchmarks/envelope.py --modes rcc,stiff --clearances 0.08 --workers 1 \
+    --stop-at-zero --out "$RUNS/envelope-modes.jsonl" --resume --figure "$RUNS/envelope-modes.png"
   for p in random blind-push; do
-    python -m insertbench eval --policy $p --tasks all --episodes 100 --workers 1 --out "$RUNS/$p.json" --resume --quiet
+    cd "$A" && PYTHONPATH="$A" python -m insertbench eval --policy $p --tasks all --episodes 100 --workers 1 \
+      --out "$RUNS/$p.json" --resume --quiet
   done
 }
-queue1 & queue2 & wait
+# One queue alone: QUEUES=2 (default both).
+case "${QUEUES:-12}" in
+  1) queue1 ;;
+  2) queue2 ;;
+  *) queue1 & queue2 & wait ;;
+esac

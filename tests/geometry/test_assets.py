@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 import sysconfig
+import zipfile
 from pathlib import Path
 
 import pytest
@@ -93,6 +94,11 @@ def test_a_built_wheel_ships_and_finds_the_assets(tmp_path):
     wheel_dir, venv = tmp_path / "wheel", tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheel_dir), str(REPO)],
                    check=True, cwd=tmp_path)
+    with zipfile.ZipFile(next(wheel_dir.glob("*.whl"))) as wheel:  # the licence travels with it
+        names = wheel.namelist()
+        metadata = wheel.read(next(n for n in names if n.endswith(".dist-info/METADATA"))).decode()
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
+    assert "License-Expression: Apache-2.0" in metadata.splitlines()
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
     py = venv / "bin" / "python"
     # The dependencies (mujoco, numpy, ...) from the environment running the tests, after the

@@ -7,6 +7,7 @@ execution, if a checkpoint is given.
     python benchmarks/envelope.py --out envelope.jsonl          # the full grid (hours)
     python benchmarks/envelope.py --out envelope.jsonl --resume # continue it after a kill
     python benchmarks/envelope.py --out envelope.jsonl --stop-at-zero  # each curve ends at its first 0/16
+    python benchmarks/envelope.py --ablation --clearances 0.08 --out ablation.jsonl  # v0 -> v1, one change each
     python benchmarks/envelope.py --quick --workers 1           # smoke run: 3 cells x 2 episodes
     python benchmarks/envelope.py --checkpoint ckpt.pt --policy posedp   # + stream vs settle
 
@@ -42,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from compliance import ablation_tables
 from map_cells import Cell, add_arguments, floats, run_cell, run_map, summary
 
 from insertbench import se3
@@ -53,6 +55,10 @@ from insertbench.tasks import METAL_PART_CLEARANCES_MM, metal_part
 ENV_ID = "InsertBench/MetalPart-v1"
 AXES = ("x", "y")
 FIGURE = Path(__file__).resolve().parents[1] / "docs" / "figures" / "envelope.png"
+# compliance.py's one-change-at-a-time tables between v0's and v1's, less those equal to a
+# registered mode (aloha, rcc, stiff: run as modes), by name: --ablation runs these.
+ABLATION = {t.name: t for t in ablation_tables()
+            if not any(dataclasses.replace(m, name=t.name) == t for m in MODES.values())}
 
 
 @dataclass(frozen=True)
@@ -158,7 +164,9 @@ def _aim_cell(cell: Cell) -> dict:
     p = cell.params
     error = AimError(p["lateral_mm"], p["lateral_dir_deg"], p["tilt_deg"], "x" if p["tilt_axis"] == "-" else
                      p["tilt_axis"])
-    return run_cell(cell, lambda: AimErrorPolicy(error))
+    mode = cell.env_kwargs["compliance"]
+    kwargs = None if mode in MODES else {**cell.env_kwargs, "compliance": ABLATION[mode]}
+    return run_cell(cell, lambda: AimErrorPolicy(error), kwargs)
 
 
 def lateral_capture_mm(clearance_mm: float) -> float:
@@ -279,6 +287,9 @@ def main() -> None:
     parser.add_argument("--axes", default="x,y", help="tilt axes of the part")
     parser.add_argument("--sweep", choices=("axes", "product"), default="axes",
                         help="each error alone (the others zero), or every lateral x tilt (about 4x the cells)")
+    parser.add_argument("--ablation", action="store_true",
+                        help=f"instead of --modes, compliance.py's one-change tables between v0 and v1 that no "
+                             f"mode equals: {'; '.join(ABLATION)}")
     parser.add_argument("--stop-at-zero", action="store_true",
                         help="stop each curve (the lateral offsets; the tilts about one axis) after its first cell "
                              "with no success: its larger errors are not run (``axes`` sweep only)")
@@ -290,8 +301,8 @@ def main() -> None:
         args.modes, args.clearances, args.lateral_mm, args.tilt_deg, args.axes = "aloha", [0.08], [0.0, 0.5], \
             [0.0, 1.0], "x"
         args.sweep, args.episodes = "axes", min(args.episodes, 2)
-    modes, axes = args.modes.split(","), args.axes.split(",")
-    bad = [m for m in modes if m not in MODES] + [a for a in axes if a not in AXES]
+    modes, axes = (list(ABLATION) if args.ablation else args.modes.split(",")), args.axes.split(",")
+    bad = [m for m in modes if m not in MODES and m not in ABLATION] + [a for a in axes if a not in AXES]
     if bad:
         parser.error(f"unknown modes or axes {bad}: modes {sorted(MODES)}, axes {AXES}")
     if args.stop_at_zero and args.sweep != "axes":

@@ -55,10 +55,12 @@ class Cell:
                            "split": self.split, "episodes": self.episodes}, sort_keys=True)
 
 
-def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
+def run_cell(cell: Cell, make_policy: Callable[[], object], env_kwargs: dict | None = None) -> dict:
     """The cell's episodes, in one env: ``{"key", "params", "episodes", "wall_s", "commit"}``
     (``wall_s``: the episodes' own wall times, summed). With ``cell.log``, the episodes
-    already there for this cell are kept and each new one is appended as it ends."""
+    already there for this cell are kept and each new one is appended as it ends.
+    ``env_kwargs``: what the env is made with where the cell's own (JSON, its key) name an
+    object instead (a compliance table by its name)."""
     from insertbench.harness.episode import EpisodeJob, run_episode
     from insertbench.harness.protocol import check_policy, is_privileged, make_env
 
@@ -68,7 +70,7 @@ def run_cell(cell: Cell, make_policy: Callable[[], object]) -> dict:
     if len(episodes) < cell.episodes:
         policy = make_policy()
         observations = check_policy(policy)
-        env = make_env(cell.env_id, policy, **cell.env_kwargs)
+        env = make_env(cell.env_id, policy, **(cell.env_kwargs if env_kwargs is None else env_kwargs))
         try:
             for i in range(len(episodes), cell.episodes):
                 job = EpisodeJob.of(cell.task_id or cell.env_id, cell.split, i)

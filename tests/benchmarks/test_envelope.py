@@ -21,3 +21,18 @@ def test_curves_run_from_zero_error_outwards_and_cover_the_grid():
             assert len({q["tilt_axis"] for q in p[1:]}) == 1
         else:
             assert [q["lateral_mm"] for q in p] == [0.0, 0.1, 0.5]
+
+
+def test_the_ablation_runs_the_one_change_tables_that_no_mode_equals():
+    import dataclasses
+
+    from compliance import ablation_tables
+    from envelope import ABLATION
+
+    from insertbench.sim.compliance import MODES
+
+    tables = ablation_tables()
+    equal_to_a_mode = [t.name for t in tables if any(dataclasses.replace(m, name=t.name) == t for m in MODES.values())]
+    assert len(equal_to_a_mode) == 3  # the aloha, rcc and stiff steps run as modes
+    assert list(ABLATION) == [t.name for t in tables if t.name not in equal_to_a_mode]
+    assert "v0 (Menagerie+module)" in ABLATION and not set(ABLATION) & set(MODES)

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The runs on tasks v1 as of 26bfd5e (Plug's multi-contact fix), logs in this folder. Two queues,
 # one core each; every step resumes from its log. RUNS: a folder holding this folder's logs;
-# CHECKOUT_26BFD5E and CHECKOUT_B80C06B: checkouts of those commits (PYTHONPATH is set to each).
+# CHECKOUT_26BFD5E and CHECKOUT_FB627E2: checkouts of those commits (PYTHONPATH is set to each).
 RUNS=${RUNS:?set RUNS to the folder of the logs}
 A=${CHECKOUT_26BFD5E:?set CHECKOUT_26BFD5E to a checkout of 26bfd5e}
-B=${CHECKOUT_B80C06B:?set CHECKOUT_B80C06B to a checkout of b80c06b}
+B=${CHECKOUT_FB627E2:?set CHECKOUT_FB627E2 to a checkout of fb627e2}
 # Queue 1: pose-servo. (scripted's Plug rerun is finished: results/scripted-plug.json; the
 # leaderboard takes scripted's other five tasks from results/scripted.json, 661ff61, whose task
 # records are the current ones.)
@@ -12,21 +12,26 @@ queue1() {
   cd "$A" && PYTHONPATH="$A" python -m insertbench eval --policy pose-servo --tasks all --episodes 100 --workers 1 \
     --out "$RUNS/pose-servo.json" --resume --quiet
 }
-# Queue 2 (../ed9561c's noise map, before it, is finished): the envelope's two parts (issue 19
-# item 11), then random and blind-push. The envelope's cells up to 0.01 mm's 0.1 deg about x ran
-# at 26bfd5e; the rest run at b80c06b, whose --stop-at-zero ends each curve at its first 0/16
-# cell. Between the two commits no task's physics, assets or noise changed (equal task records)
-# and neither did the expert: only the leaderboard, the figure and the map's runner.
+# Queue 2 (../ed9561c's noise map, before it, is finished): the envelope's two parts and its
+# compliance ablation (issue 19 items 11 and 2), then random and blind-push. The envelope's
+# cells up to 0.01 mm's 0.1 deg about x ran at 26bfd5e, the next two started at b80c06b, the
+# rest run at fb627e2; from b80c06b --stop-at-zero ends each curve at its first 0/16 cell.
+# Between these commits no task's physics, assets or noise changed (equal task records) and
+# neither did the expert: only the leaderboard, the figure and the map's runner.
 queue2() {
   cd "$B" && PYTHONPATH="$B" python benchmarks/envelope.py --modes aloha --clearances 0.28,0.08,0.01 --workers 1 \
     --stop-at-zero --out "$RUNS/envelope-aloha.jsonl" --resume --figure "$RUNS/envelope-aloha.png"
   cd "$B" && PYTHONPATH="$B" python benchmarks/envelope.py --modes rcc,stiff --clearances 0.08 --workers 1 \
     --stop-at-zero --out "$RUNS/envelope-modes.jsonl" --resume --figure "$RUNS/envelope-modes.png"
+  cd "$B" && PYTHONPATH="$B" python benchmarks/envelope.py --ablation --clearances 0.08 --lateral-mm 0,0.5,1 \
+    --tilt-deg 0,0.25,0.5,1 --workers 1 --stop-at-zero --out "$RUNS/envelope-ablation.jsonl" --resume \
+    --figure "$RUNS/envelope-ablation.png"
   for p in random blind-push; do
     cd "$A" && PYTHONPATH="$A" python -m insertbench eval --policy $p --tasks all --episodes 100 --workers 1 \
       --out "$RUNS/$p.json" --resume --quiet
   done
 }
+# (A running bash reads its script as it goes: replace this file, never edit it in place.)
 # One queue alone: QUEUES=2 (default both).
 case "${QUEUES:-12}" in
   1) queue1 ;;

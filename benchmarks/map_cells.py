@@ -201,7 +201,8 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
                 if out is not None:
                     with out.open("a") as f:
                         f.write(json.dumps(result) + "\n")
-                print(f"  {len(done)}/{len(cells)} cells: {result['params']} "
+                finished = sum(c.key() in done for c in cells)  # the out file may hold other cells too
+                print(f"  {finished}/{len(cells)} cells: {result['params']} "
                       f"{sum(e['success'] for e in result['episodes'])}/{len(result['episodes'])} "
                       f"in {result['wall_s']:.0f} s", file=sys.stderr, flush=True)
     return [done[c.key()] for c in cells]

@@ -155,11 +155,12 @@ def _episodes_by_cell(rows: list[dict]) -> dict[str, list[dict]]:
 
 
 def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, out: Path | None,
-              resume: bool, given: dict[str, dict] | None = None) -> list[dict]:
+              resume: bool, given: dict[str, dict] | None = None, announce: bool = True) -> list[dict]:
     """Every cell's result, in ``cells``' order: those finished in ``out`` (with ``resume``),
     then those in ``given`` (by key: results measured elsewhere, e.g. ``results_cells``), the
     others from ``worker(cell)`` in ``workers`` processes, each appended to ``out`` as it
-    ends. ``worker`` must be a module-level function (it is pickled)."""
+    ends. ``worker`` must be a module-level function (it is pickled). ``announce``: say what
+    a resume finds (``report_resume``); a map run in waves says it once, for all its cells."""
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     log = None if out is None else episode_log_path(out)
@@ -169,16 +170,8 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
                 raise SystemExit(f"{path} holds finished work: continue with --resume, or delete it")
     done = read_finished(out) if resume and out is not None else {}
     todo = [c for c in cells if c.key() not in done]
-    if resume and out is not None:
-        rows = _json_lines(log)
-        started = _episodes_by_cell(rows)
-        partial = sum(min(len(started.get(c.key(), [])), c.episodes) for c in todo)
-        print(f"resuming {out}: {len(cells) - len(todo)} of {len(cells)} cells finished, "
-              f"{partial} episodes of the others", file=sys.stderr)
-        commit = git_state()["commit"]
-        other = sorted({r.get("commit") for r in [*done.values(), *rows]} - {commit}, key=str)
-        if other:  # the code changed between the parts of the run: the map mixes commits
-            print(f"warning: {out} has work from commits {other}, this run is at {commit}", file=sys.stderr)
+    if resume and out is not None and announce:
+        report_resume(cells, out)
     for cell in [c for c in todo if c.key() in (given or {})]:
         done[cell.key()] = given[cell.key()]
         if out is not None:
@@ -206,6 +199,22 @@ def run_cells(cells: list[Cell], worker: Callable[[Cell], dict], workers: int, o
                       f"{sum(e['success'] for e in result['episodes'])}/{len(result['episodes'])} "
                       f"in {result['wall_s']:.0f} s", file=sys.stderr, flush=True)
     return [done[c.key()] for c in cells]
+
+
+def report_resume(cells: list[Cell], out: Path) -> None:
+    """Print how much of ``cells`` a resumed ``out`` holds, and warn if its work is from
+    other commits than this checkout's."""
+    done = read_finished(out)
+    rows = _json_lines(episode_log_path(out))
+    started = _episodes_by_cell(rows)
+    todo = [c for c in cells if c.key() not in done]
+    partial = sum(min(len(started.get(c.key(), [])), c.episodes) for c in todo)
+    print(f"resuming {out}: {len(cells) - len(todo)} of {len(cells)} cells finished, "
+          f"{partial} episodes of the others", file=sys.stderr)
+    commit = git_state()["commit"]
+    other = sorted({r.get("commit") for r in [*done.values(), *rows]} - {commit}, key=str)
+    if other:  # the code changed between the parts of the run: the map mixes commits
+        print(f"warning: {out} has work from commits {other}, this run is at {commit}", file=sys.stderr)
 
 
 def run_chains(chains: list[list[Cell]], run_wave: Callable[[list[Cell], bool], list[dict]],
@@ -317,8 +326,10 @@ def run_map(args: argparse.Namespace, cells: list[Cell], worker: Callable[[Cell]
     if chains is None:
         results = run_cells(cells, worker, args.workers, args.out, args.resume, given)
     else:
-        done, skipped = run_chains(chains, lambda wave, resume: run_cells(wave, worker, args.workers, args.out, resume),
-                                   args.resume)
+        if args.resume and args.out is not None:
+            report_resume(cells, args.out)  # once for the map, not per wave
+        done, skipped = run_chains(chains, lambda wave, resume: run_cells(wave, worker, args.workers, args.out, resume,
+                                                                          announce=False), args.resume)
         # Cells past a chain's stop that an earlier run finished are measurements all the same.
         done.update(read_finished(args.out) if args.resume and args.out is not None else {})
         results = [done[c.key()] for c in cells if c.key() in done]

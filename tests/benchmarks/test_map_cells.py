@@ -116,7 +116,11 @@ def test_a_map_keeps_the_cells_past_a_stop_that_an_earlier_run_finished(tmp_path
     results = run_map(args, cells, worker=None, columns=["e"], plot=lambda r, path, title: drawn.append(title),
                       figure=tmp_path / "f.png", title="t", chains=[cells])
     assert [r["params"]["e"] for r in results] == ["0", "a1", "a2"]
-    out_text = capsys.readouterr().out
+    printed = capsys.readouterr()
+    out_text = printed.out
+    # The map ran in two waves ("0", then "a1"), both from the file: its resume is told once, for all its cells.
+    assert [line for line in printed.err.splitlines() if line.startswith("resuming")] == \
+        [f"resuming {out}: 3 of 4 cells finished, 0 episodes of the others"]
     assert "not run (a smaller error of its sweep scored 0/2): {'e': 'a3'}" in out_text
     assert "{'e': 'a2'}" not in out_text.split("not run")[-1]
     assert drawn == ["t, each sweep stopped after its first 0/N cell, 2 id episodes per cell"]

@@ -94,7 +94,8 @@ def test_a_built_wheel_ships_and_finds_the_assets(tmp_path):
     wheel_dir, venv = tmp_path / "wheel", tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(wheel_dir), str(REPO)],
                    check=True, cwd=tmp_path)
-    with zipfile.ZipFile(next(wheel_dir.glob("*.whl"))) as wheel:  # the licence travels with it
+    (wheel_file,) = wheel_dir.glob("*.whl")
+    with zipfile.ZipFile(wheel_file) as wheel:  # the licence travels with it
         names = wheel.namelist()
         metadata = wheel.read(next(n for n in names if n.endswith(".dist-info/METADATA"))).decode()
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
@@ -109,7 +110,7 @@ def test_a_built_wheel_ships_and_finds_the_assets(tmp_path):
     here = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
     (Path(site) / "_test_parent_env.pth").write_text("\n".join(sorted(here)) + "\n")
     subprocess.run([str(py), "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation",
-                    str(next(wheel_dir.glob("*.whl")))], check=True)
+                    str(wheel_file)], check=True)
     probe = ("import insertbench, json, mujoco; from insertbench.geometry import assets; "
              "from insertbench.sim.scene import build_model; from insertbench.sim.physics import PhysicsSettings; "
              "from insertbench.tasks import usbc; s = usbc(); m = build_model(s, PhysicsSettings.for_task(s)); "

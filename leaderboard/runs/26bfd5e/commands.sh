@@ -31,10 +31,17 @@ queue2() {
       --out "$RUNS/$p.json" --resume --quiet
   done
 }
+# Queue 3 (started beside the two, 2026-12-25): pose-servo on USB-C's id split alone, so that issue 19's
+# item 12 has it before queue 1 gets there (same commit and seeds: queue 1 repeats these episodes).
+queue3() {
+  cd "$A" && PYTHONPATH="$A" python -m insertbench eval --policy pose-servo --tasks USBC-v1 --splits id --episodes 100 \
+    --workers 1 --out "$RUNS/pose-servo-usbc-id.json" --resume --quiet
+}
 # (A running bash reads its script as it goes: replace this file, never edit it in place.)
-# One queue alone: QUEUES=2 (default both).
+# One queue alone: QUEUES=1, 2 or 3 (default: 1 and 2).
 case "${QUEUES:-12}" in
   1) queue1 ;;
   2) queue2 ;;
+  3) queue3 ;;
   *) queue1 & queue2 & wait ;;
 esac

@@ -23,8 +23,10 @@ queue2() {
     --stop-at-zero --out "$RUNS/envelope-aloha.jsonl" --resume --figure "$RUNS/envelope-aloha.png"
   cd "$B" && PYTHONPATH="$B" python benchmarks/envelope.py --modes rcc,stiff --clearances 0.08 --workers 1 \
     --stop-at-zero --out "$RUNS/envelope-modes.jsonl" --resume --figure "$RUNS/envelope-modes.png"
+  # (From 2026-12-25 the ablation ran alone, with queue 1 stopped after MetalPart 0.01 mm's id split,
+  # on ABLATION_WORKERS=2; the number of workers does not change a cell's episodes.)
   cd "$B" && PYTHONPATH="$B" python benchmarks/envelope.py --ablation --clearances 0.08 --lateral-mm 0,0.5,1 \
-    --tilt-deg 0,0.25,0.5,1 --workers 1 --stop-at-zero --out "$RUNS/envelope-ablation.jsonl" --resume \
+    --tilt-deg 0,0.25,0.5,1 --workers "${ABLATION_WORKERS:-1}" --stop-at-zero --out "$RUNS/envelope-ablation.jsonl" --resume \
     --figure "$RUNS/envelope-ablation.png"
   for p in random blind-push; do
     cd "$A" && PYTHONPATH="$A" python -m insertbench eval --policy $p --tasks all --episodes 100 --workers 1 \

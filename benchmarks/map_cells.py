@@ -20,6 +20,7 @@ import collections
 import itertools
 import json
 import multiprocessing
+import statistics
 import sys
 import time
 from collections.abc import Callable
@@ -31,9 +32,12 @@ from insertbench.harness.runner import default_workers
 from insertbench.harness.summary import wilson_interval
 from insertbench.parent_watch import exit_with_parent
 
-# Per-episode fields a map keeps (of the harness's episode record).
+# Per-episode fields a map keeps (of the harness's episode record). The grasp slip tells how
+# an aim error was absorbed (the part turning in the fingers, or the arm yielding); maps
+# written before it was kept lack it and the last two.
 EPISODE_FIELDS = ("index", "seed", "success", "failure_class", "sim_time_s", "success_time_s", "final_depth_mm",
-                  "lateral_error_mm", "max_penetration_um", "physics_valid", "wall_s")
+                  "lateral_error_mm", "max_penetration_um", "physics_valid", "wall_s", "max_wall_penetration_um",
+                  "grasp_slip_mm", "grasp_slip_deg")
 
 
 @dataclass(frozen=True)
@@ -264,27 +268,31 @@ def _json_lines(path: Path) -> list[dict]:
 
 
 def summary(result: dict) -> dict:
-    """Successes, rate, Wilson 95 % interval, failure classes and wall s per episode of a cell."""
+    """Successes, rate, Wilson 95 % interval, failure classes, wall s per episode, the deepest
+    penetration and the median grasp slip (NaN in maps that did not keep it) of a cell."""
     es = result["episodes"]
     k, n = sum(bool(e["success"]) for e in es), len(es)
     lo, hi = wilson_interval(k, n)
     fails = collections.Counter(e["failure_class"] for e in es if not e["success"])
     return {"successes": k, "episodes": n, "rate": k / n if n else float("nan"), "ci95": (lo, hi),
             "failures": dict(sorted(fails.items())), "wall_s_per_episode": result["wall_s"] / max(n, 1),
-            "max_penetration_um": max((e["max_penetration_um"] for e in es), default=float("nan"))}
+            "max_penetration_um": max((e["max_penetration_um"] for e in es), default=float("nan")),
+            "median_slip_deg": (statistics.median(e["grasp_slip_deg"] for e in es)
+                                if es and all("grasp_slip_deg" in e for e in es) else float("nan"))}
 
 
 def format_table(columns: list[str], results: list[dict]) -> str:
-    """One line per cell: its ``columns`` of params, then k/n, rate, Wilson 95 %, failures."""
+    """One line per cell: its ``columns`` of params, then k/n, rate, Wilson 95 %, deepest
+    penetration, median grasp slip, s per episode, failures."""
     width = {c: max(len(c), *(len(_fmt(r["params"][c])) for r in results)) for c in columns}
     head = " ".join(f"{c:>{width[c]}}" for c in columns)
-    lines = [f"{head}  {'k/n':>7} {'rate':>5} {'Wilson 95 %':>13} {'pen um':>7} {'s/ep':>5}  failures"]
+    lines = [f"{head}  {'k/n':>7} {'rate':>5} {'Wilson 95 %':>13} {'pen um':>7} {'slip deg':>8} {'s/ep':>5}  failures"]
     for r in results:
         s = summary(r)
         fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
         cells = " ".join(f"{_fmt(r['params'][c]):>{width[c]}}" for c in columns)
         lines.append(f"{cells}  {s['successes']:>3}/{s['episodes']:<3} {s['rate']:5.2f} "
-                     f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}] {s['max_penetration_um']:7.1f} "
+                     f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}] {s['max_penetration_um']:7.1f} {s['median_slip_deg']:8.2f} "
                      f"{s['wall_s_per_episode']:5.1f}  {fails}")
     return "\n".join(lines)
 

@@ -3,6 +3,7 @@ env is the evaluation's task as this code makes it (noise_map --reference)."""
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -11,7 +12,7 @@ import pytest
 from insertbench.harness import results
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-from map_cells import EPISODE_FIELDS, Cell, results_cells, run_chains, run_map  # noqa: E402
+from map_cells import EPISODE_FIELDS, Cell, format_table, results_cells, run_chains, run_map, summary  # noqa: E402
 
 ENV = "InsertBench/MetalPart-0.28mm-v1"
 
@@ -124,3 +125,14 @@ def test_a_map_keeps_the_cells_past_a_stop_that_an_earlier_run_finished(tmp_path
     assert "not run (a smaller error of its sweep scored 0/2): {'e': 'a3'}" in out_text
     assert "{'e': 'a2'}" not in out_text.split("not run")[-1]
     assert drawn == ["t, each sweep stopped after its first 0/N cell, 2 id episodes per cell"]
+
+
+def test_a_cell_tells_its_median_grasp_slip_and_an_old_map_shows_none():
+    episodes = [dict.fromkeys(EPISODE_FIELDS, 0.5) | {"success": True, "grasp_slip_deg": d} for d in (0.2, 3.0, 1.0)]
+    cell = {"params": {"e": "a"}, "episodes": episodes, "wall_s": 3.0}
+    assert summary(cell)["median_slip_deg"] == 1.0
+    old = {**cell, "episodes": [{k: v for k, v in e.items() if k != "grasp_slip_deg"} for e in episodes]}
+    assert math.isnan(summary(old)["median_slip_deg"])
+    header, line = format_table(["e"], [cell]).splitlines()
+    end = header.index("slip deg") + len("slip deg")  # the columns are right-aligned under their heads
+    assert line[end - 8:end].strip() == "1.00"

@@ -292,7 +292,8 @@ def format_table(columns: list[str], results: list[dict]) -> str:
         fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
         cells = " ".join(f"{_fmt(r['params'][c]):>{width[c]}}" for c in columns)
         lines.append(f"{cells}  {s['successes']:>3}/{s['episodes']:<3} {s['rate']:5.2f} "
-                     f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}] {s['max_penetration_um']:7.1f} {s['median_slip_deg']:8.2f} "
+                     f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}] {s['max_penetration_um']:7.1f} "
+                     f"{s['median_slip_deg']:8.2f} "
                      f"{s['wall_s_per_episode']:5.1f}  {fails}")
     return "\n".join(lines)
 

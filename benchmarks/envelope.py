@@ -194,7 +194,9 @@ def plot(results: list[dict], path: Path, title: str) -> None:
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(laterals)))
     styles = {"x": "-", "y": "--"}
     size = (max(6.4, 3.4 * len(clearances)), 4.8 * len(modes))
-    fig, axs = plt.subplots(2 * len(modes), len(clearances), figsize=size, squeeze=False, sharey=True)
+    # Constrained layout leaves the suptitle its room (tight_layout let it cover the first title).
+    fig, axs = plt.subplots(2 * len(modes), len(clearances), figsize=size, squeeze=False, sharey=True,
+                            layout="constrained")
     for (i, mode), (j, c) in itertools.product(enumerate(modes), enumerate(clearances)):
         here = [r for r in results if r["params"]["mode"] == mode and r["params"]["clearance_mm"] == c]
         _plot_tilts(axs[2 * i][j], here, c, laterals, colours, styles)
@@ -206,7 +208,6 @@ def plot(results: list[dict], path: Path, title: str) -> None:
     axs[0][0].legend(fontsize=6, title="lateral, tilt axis; black: Whitney c/mu", title_fontsize=6)
     axs[1][0].legend(fontsize=6)
     fig.suptitle(textwrap.fill(title, 100), fontsize=9)
-    fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=130)
     plt.close(fig)
